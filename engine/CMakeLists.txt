@@ -1,0 +1,19 @@
+# powderdem_engine: the physics. Eigen only: no protobuf, ZeroMQ or HDF5 in here.
+add_library(powderdem_engine
+  src/contact/collision.cpp
+  src/contact/material_pairs.cpp
+  src/insertion/insertion.cpp
+  src/neighbor/cell_list.cpp
+  src/pipeline/simulation.cpp
+  src/pipeline/time_step.cpp
+)
+target_include_directories(powderdem_engine
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(powderdem_engine PUBLIC Eigen3::Eigen)
+powderdem_warnings(powderdem_engine)
+
+# Internal headers, for the unit tests of the kernels and lists.
+add_library(powderdem_engine_internal INTERFACE)
+target_include_directories(powderdem_engine_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(powderdem_engine_internal INTERFACE powderdem_engine)

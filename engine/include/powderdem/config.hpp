@@ -1,0 +1,166 @@
+#pragma once
+// The engine's own view of a scene: plain structs, no protobuf. The scene layer (engine/scene)
+// builds a SimulationConfig from the Protobuf `Scene`, checks every value and resolves derived
+// quantities (A_n from a target restitution, the time step) before the engine sees it.
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "powderdem/units.hpp"
+
+namespace powderdem {
+
+// Table 1 of the PA12 paper supplies the defaults.
+struct Material {
+  std::string name = "pa12";
+  double density_kg_per_m3 = 1000.0;
+  double youngs_modulus_pa = 2.3e6;           // softened simulation modulus E_i
+  double physical_youngs_modulus_pa = 2.3e9;  // E_ph, for the conduction correction
+  double poisson_ratio = 0.40;
+  double friction_coefficient = 0.50;
+  double surface_energy_j_per_m2 = 1e-5;  // gamma = 0.01 mJ/m^2
+  double normal_dissipation_s = 1.85e-7;  // A_n, resolved by the scene layer
+  double melting_temperature_k = 451.15;
+  double transition_width_k = 20.0;
+  double heat_capacity_j_per_kg_k = 1200.0;
+  double thermal_conductivity_w_per_m_k = 0.12;
+  double emissivity = 0.80;
+  double latent_heat_j_per_kg = 101.66e3;
+  double convection_coefficient_w_per_m2_k = 15.0;
+};
+
+enum class TangentialModel { kNone, kMindlin };
+enum class AdhesionModel { kNone, kJkr };
+
+struct ContactModels {
+  TangentialModel tangential = TangentialModel::kMindlin;
+  AdhesionModel adhesion = AdhesionModel::kJkr;
+  bool thermal_softening = true;  // E*_T(T) instead of E*_0
+  // E*_T never drops below this fraction of E*_0, so a contact near T_m keeps some stiffness;
+  // the overlap guard then stops runs whose contacts still collapse.
+  double modulus_floor_fraction = 1e-2;
+};
+
+struct Domain {
+  Vector3 lower_m = Vector3::Zero();
+  Vector3 upper_m = Vector3(1e-3, 1e-3, 1e-3);
+  bool periodic_x = false;
+  bool periodic_y = true;
+  // Bodies whose centre passes this x are removed and counted (the paper's x_end).
+  double removal_x_m = std::numeric_limits<double>::infinity();
+};
+
+// A half-space wall: bodies live on the side the normal points to.
+struct PlaneWall {
+  std::string name;
+  Vector3 point_m = Vector3::Zero();
+  Vector3 normal = Vector3::UnitZ();
+  int material = 0;
+  double temperature_k = 443.0;
+};
+
+// The spreading blade: a box infinite in y whose front face sits at x_front and whose lower edge
+// is `gap_m` above the substrate. It moves in +x at `speed_m_per_s` from `start_time_s` until the
+// front face reaches `stop_x_m`.
+struct Blade {
+  int material = 0;
+  double temperature_k = 393.0;
+  double gap_m = 100e-6;
+  double thickness_m = 100e-6;
+  double height_m = 1e-3;
+  double start_x_m = 0.0;
+  double speed_m_per_s = 0.05;
+  double start_time_s = 0.0;
+  double stop_x_m = std::numeric_limits<double>::infinity();
+};
+
+struct Population {
+  std::string name;
+  int material = 0;
+  double diameter_min_m = 29.2e-6;
+  double diameter_max_m = 30.0e-6;
+  double temperature_k = 393.0;
+};
+
+struct Box {
+  Vector3 lower_m = Vector3::Zero();
+  Vector3 upper_m = Vector3::Zero();
+};
+
+// Random sequential insertion of non-overlapping spheres until their summed volume reaches the
+// target, with each population taking its volume fraction of that target.
+struct RandomBoxInsertion {
+  Box region;
+  double target_volume_m3 = 0.0;
+  struct Share {
+    int population = 0;
+    double volume_fraction = 1.0;
+  };
+  std::vector<Share> shares;
+  std::uint64_t seed = 1;
+  std::int64_t max_attempts = 10'000'000;
+};
+
+// A cubic lattice filling the region, each site jittered and given a random velocity.
+struct LatticeInsertion {
+  Box region;
+  int population = 0;
+  double spacing_m = 0.0;
+  double jitter_m = 0.0;
+  double velocity_amplitude_m_per_s = 0.0;  // each component uniform in [-a, a]
+  std::int64_t max_count = std::numeric_limits<std::int64_t>::max();
+  std::uint64_t seed = 1;
+};
+
+struct ExplicitParticle {
+  int population = 0;
+  Vector3 position_m = Vector3::Zero();
+  Vector3 velocity_m_per_s = Vector3::Zero();
+  Vector3 angular_velocity_rad_per_s = Vector3::Zero();
+  double radius_m = 15e-6;
+  double temperature_k = 393.0;
+};
+struct ExplicitInsertion {
+  std::vector<ExplicitParticle> particles;
+};
+
+using Insertion = std::variant<RandomBoxInsertion, LatticeInsertion, ExplicitInsertion>;
+
+struct TimeStep {
+  double fixed_dt_s = 0.0;  // > 0: use it; 0: fraction x min(Rayleigh time, Hertz contact time)
+  double fraction = 0.1;
+  double max_expected_speed_m_per_s = 0.1;  // impact speed for the Hertz contact time
+};
+
+struct Guards {
+  double max_overlap_ratio = 0.2;   // overlap / smaller radius above which the run fails
+  double max_speed_m_per_s = 10.0;  // a body faster than this signals an energy blow-up
+  std::int64_t check_interval_steps = 100;
+};
+
+// How often a run records its state; used by the drivers (CLI, server), not by the engine.
+struct OutputSettings {
+  double snapshot_interval_s = 1e-3;  // full particle snapshots
+  double series_interval_s = 1e-4;    // one row of the scalar time series
+};
+
+struct SimulationConfig {
+  Domain domain;
+  std::vector<Material> materials{Material{}};
+  ContactModels models;
+  std::vector<PlaneWall> planes;  // planes[0] is the substrate when the scene has one
+  std::optional<Blade> blade;
+  std::vector<Population> populations;
+  std::vector<Insertion> insertions;
+  Vector3 gravity_m_per_s2 = Vector3(0.0, 0.0, -9.81);
+  TimeStep time_step;
+  double end_time_s = 0.0;
+  Guards guards;
+  double skin_m = 0.0;  // 0: a tenth of the largest diameter
+};
+
+}  // namespace powderdem

@@ -1,0 +1,92 @@
+#pragma once
+// The engine's facade: a Simulation owns the particles, the contact lists and the walls of one
+// run, and advances them step by step. It knows nothing of files or sockets.
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "powderdem/config.hpp"
+#include "powderdem/state.hpp"
+#include "powderdem/time_step.hpp"
+
+namespace powderdem {
+
+// Settle: before the blade starts. Spread: the blade moves. Relax: after it stops. Run: no blade.
+enum class Phase { kSettle, kSpread, kRelax, kRun };
+std::string_view phase_name(Phase phase);
+
+struct InsertionReport {
+  struct Entry {
+    std::string kind;  // "random_box", "lattice", "explicit"
+    std::int64_t placed = 0;
+    double volume_m3 = 0.0;
+    std::string outcome;  // why it stopped
+  };
+  std::vector<Entry> entries;
+};
+
+struct Diagnostics {
+  double time_s = 0.0;
+  std::int64_t step = 0;
+  Phase phase = Phase::kRun;
+  std::int64_t body_count = 0;
+  double kinetic_energy_j = 0.0;  // translational + rotational
+  std::int64_t contact_count = 0;  // sphere-sphere and sphere-wall contacts of the last force evaluation
+  double max_overlap_ratio = 0.0;  // largest overlap / smaller radius
+  double max_speed_m_per_s = 0.0;
+  double mean_temperature_k = 0.0;
+  double blade_front_x_m = 0.0;
+  std::int64_t removed_past_end = 0;  // centres beyond Domain::removal_x_m
+  std::int64_t removed_outside = 0;   // centres outside the non-periodic faces of the box
+  std::int64_t neighbor_rebuilds = 0;
+};
+
+// Everything needed to continue a run bit for bit, as named flat arrays.
+struct StateArchive {
+  std::map<std::string, std::vector<double>> reals;
+  std::map<std::string, std::vector<std::int64_t>> integers;
+};
+
+class Simulation {
+ public:
+  // Inserts the scene's particles; the config must have passed the scene validator.
+  explicit Simulation(SimulationConfig config);
+  // Continues a run saved with save_state(); `config` is the scene it ran with.
+  Simulation(SimulationConfig config, const StateArchive& state);
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
+
+  // Advances `steps` time steps. Throws SimulationFailure when a guard trips; the simulation then
+  // stays failed and refuses further steps.
+  void step(std::int64_t steps);
+
+  const SimulationConfig& config() const;
+  double time_s() const;
+  std::int64_t step_index() const;
+  double dt_s() const;
+  Phase phase() const;
+  bool finished() const;  // time has reached config().end_time_s
+  const TimeStepEstimate& time_step() const;
+  const BodyArrays& bodies() const;
+  const SphereArrays& spheres() const;
+  Diagnostics diagnostics() const;
+  const InsertionReport& insertion_report() const;
+
+  // Applies parameters changed mid-run at the current step boundary. Only values that keep the
+  // particle set intact may change (materials' properties, blade, walls' temperatures, gravity,
+  // time step, guards, end time); anything else throws ConfigError naming the field.
+  void update_parameters(const SimulationConfig& updated);
+
+  StateArchive save_state() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace powderdem

@@ -1,0 +1,44 @@
+#pragma once
+// Per-particle state as structure of arrays. A body is what moves rigidly (a sphere today, a
+// multisphere clump later); spheres are what touch. Forces are accumulated per sphere and then
+// reduced onto the owning body, so clumps slot in without changing the contact loops.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace powderdem {
+
+struct BodyArrays {
+  std::vector<std::int64_t> id;          // stable across removal and re-ordering
+  std::vector<std::int32_t> population;  // index into SimulationConfig::populations
+  Eigen::Matrix3Xd position_m;
+  Eigen::Matrix3Xd velocity_m_per_s;
+  Eigen::Matrix3Xd angular_velocity_rad_per_s;
+  Eigen::Matrix3Xd force_n;
+  Eigen::Matrix3Xd torque_n_m;
+  Eigen::VectorXd mass_kg;
+  Eigen::VectorXd moment_of_inertia_kg_m2;  // isotropic: spheres
+  Eigen::VectorXd temperature_k;
+  std::vector<std::int32_t> first_sphere;
+  std::vector<std::int32_t> sphere_count;
+
+  Eigen::Index size() const { return static_cast<Eigen::Index>(id.size()); }
+};
+
+struct SphereArrays {
+  std::vector<std::int32_t> owner;  // body index
+  std::vector<std::int32_t> material;
+  Eigen::VectorXd radius_m;
+  // Gathered from the owner before each force evaluation.
+  Eigen::Matrix3Xd position_m;
+  Eigen::Matrix3Xd velocity_m_per_s;
+  // Accumulated by the contact loops, reduced onto the owner afterwards.
+  Eigen::Matrix3Xd force_n;
+  Eigen::Matrix3Xd torque_n_m;  // about the sphere centre
+
+  Eigen::Index size() const { return static_cast<Eigen::Index>(owner.size()); }
+};
+
+}  // namespace powderdem

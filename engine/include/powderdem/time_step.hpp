@@ -1,0 +1,17 @@
+#pragma once
+#include <string>
+
+#include "powderdem/config.hpp"
+
+namespace powderdem {
+
+struct TimeStepEstimate {
+  double rayleigh_time_s = 0.0;       // pi R sqrt(rho/G) / (0.1631 nu + 0.8766), smallest sphere
+  double hertz_contact_time_s = 0.0;  // stiffest, smallest contact at the largest expected speed
+  double dt_s = 0.0;                  // fixed_dt_s, or fraction x min of the two
+  std::string limiting_contact;       // which pair set the contact time, for reports
+};
+
+TimeStepEstimate estimate_time_step(const SimulationConfig& config);
+
+}  // namespace powderdem

@@ -1,0 +1,36 @@
+#pragma once
+// Parameters of every material pair, precomputed once per scene (and again when a parameter
+// changes mid-run) so the contact loop only reads a table.
+
+#include <vector>
+
+#include "powderdem/config.hpp"
+
+namespace powderdem::contact {
+
+struct PairParameters {
+  double youngs_modulus_pa = 0.0;        // E*_0
+  double shear_to_youngs_ratio = 0.0;    // G*_0 / E*_0, so G*_T follows E*_T
+  double friction_coefficient = 0.0;     // arithmetic mean of the two materials
+  double dissipation_s = 0.0;            // A_n, arithmetic mean
+  double surface_energy_j_per_m2 = 0.0;  // geometric mean (Berthelot)
+  double melting_temperature_k = 0.0;    // arithmetic mean
+  double transition_width_k = 1.0;       // arithmetic mean
+};
+
+class MaterialPairTable {
+ public:
+  MaterialPairTable() = default;
+  explicit MaterialPairTable(const std::vector<Material>& materials);
+
+  const PairParameters& operator()(int material_a, int material_b) const {
+    return table_[static_cast<std::size_t>(material_a * count_ + material_b)];
+  }
+  int material_count() const { return count_; }
+
+ private:
+  int count_ = 0;
+  std::vector<PairParameters> table_;
+};
+
+}  // namespace powderdem::contact

@@ -1,0 +1,39 @@
+#pragma once
+#include <cmath>
+
+#include "powderdem/units.hpp"
+
+namespace powderdem::contact {
+
+// k_t = 8 G*_T sqrt(R* xi); with JKR the square root is the contact radius a.   (paper, Eq. Ft)
+inline double mindlin_stiffness(double effective_shear_modulus_pa, double contact_radius_m) {
+  return 8.0 * effective_shear_modulus_pa * contact_radius_m;
+}
+
+// F_t = -min[mu |F_n|, |int k_t ds + A_t sqrt(R* xi) v_t|] e_t, A_t = 2 A_n E*_T   (paper, Eq. Ft)
+//
+// `spring_n` is the contact's history: the elastic part, integrated incrementally and kept in the
+// current tangent plane. Returns the tangential force on body b (v_t is b's velocity relative to a).
+// On slip the spring is rescaled to the Coulomb limit, so it cannot store more than mu |F_n|.
+inline Vector3 mindlin_tangential_force(Vector3& spring_n, const Vector3& normal,
+                                        const Vector3& tangential_velocity_m_per_s,
+                                        double stiffness_n_per_m, double damping_n_s_per_m,
+                                        double coulomb_limit_n, double dt_s) {
+  // Rotate the stored spring into the new tangent plane, keeping its magnitude.
+  const double before = spring_n.norm();
+  spring_n -= spring_n.dot(normal) * normal;
+  const double after = spring_n.norm();
+  if (after > 0.0) spring_n *= before / after;
+
+  spring_n -= stiffness_n_per_m * dt_s * tangential_velocity_m_per_s;
+  Vector3 force = spring_n - damping_n_s_per_m * tangential_velocity_m_per_s;
+  const double magnitude = force.norm();
+  if (magnitude > coulomb_limit_n) {
+    force *= coulomb_limit_n / magnitude;
+    const double spring_magnitude = spring_n.norm();
+    if (spring_magnitude > coulomb_limit_n) spring_n *= coulomb_limit_n / spring_magnitude;
+  }
+  return force;
+}
+
+}  // namespace powderdem::contact

@@ -1,0 +1,204 @@
+#include "insertion/insertion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "geometry/periodic_box.hpp"
+#include "insertion/random.hpp"
+
+namespace powderdem {
+namespace {
+
+double sphere_volume(double radius) { return 4.0 / 3.0 * units::pi * radius * radius * radius; }
+
+// A uniform grid over the domain for overlap checks during random insertion.
+class OccupancyGrid {
+ public:
+  OccupancyGrid(const PeriodicBox& box, double cell_m, const std::vector<NewParticle>& placed)
+      : box_(box), placed_(placed) {
+    for (int axis = 0; axis < 3; ++axis) {
+      dims_[axis] = std::clamp(static_cast<int>(std::floor(box.length()[axis] / cell_m)), 1, 2048);
+      width_[axis] = box.length()[axis] / dims_[axis];
+    }
+    cells_.resize(static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2]);
+    for (std::size_t i = 0; i < placed.size(); ++i) add(static_cast<int>(i));
+  }
+
+  void add(int index) { cells_[flat(cell_of(placed_[index].position_m))].push_back(index); }
+
+  bool overlaps(const Vector3& centre, double radius) const {
+    const auto cell = cell_of(centre);
+    for (int dz = -1; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          std::array<int, 3> other{cell[0] + dx, cell[1] + dy, cell[2] + dz};
+          bool inside = true;
+          for (int axis = 0; axis < 3; ++axis) {
+            if (other[axis] >= 0 && other[axis] < dims_[axis]) continue;
+            if (box_.periodic(axis)) {
+              other[axis] = (other[axis] + dims_[axis]) % dims_[axis];
+            } else {
+              inside = false;
+            }
+          }
+          if (!inside) continue;
+          for (int j : cells_[flat(other)]) {
+            const Vector3 separation = placed_[j].position_m - centre;
+            const double reach = radius + placed_[j].radius_m;
+            if ((separation + box_.image_shift(separation)).squaredNorm() < reach * reach) return true;
+          }
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  std::array<int, 3> cell_of(const Vector3& x) const {
+    std::array<int, 3> cell{};
+    for (int axis = 0; axis < 3; ++axis) {
+      cell[axis] = std::clamp(static_cast<int>(std::floor((x[axis] - box_.lower()[axis]) / width_[axis])), 0,
+                              dims_[axis] - 1);
+    }
+    return cell;
+  }
+  std::size_t flat(const std::array<int, 3>& c) const {
+    return (static_cast<std::size_t>(c[2]) * dims_[1] + c[1]) * dims_[0] + c[0];
+  }
+
+  const PeriodicBox& box_;
+  const std::vector<NewParticle>& placed_;
+  std::array<int, 3> dims_{1, 1, 1};
+  Vector3 width_ = Vector3::Ones();
+  std::vector<std::vector<int>> cells_;
+};
+
+// Where a centre may go: the region shrunk by the radius, except along a periodic axis that the
+// region spans completely (there the sphere may straddle the boundary).
+Box centre_region(const Box& region, double radius, const PeriodicBox& box) {
+  Box inner = region;
+  for (int axis = 0; axis < 3; ++axis) {
+    const bool spans = box.periodic(axis) && region.upper_m[axis] - region.lower_m[axis] >= box.length()[axis];
+    if (!spans) {
+      inner.lower_m[axis] += radius;
+      inner.upper_m[axis] -= radius;
+    }
+  }
+  return inner;
+}
+
+InsertionReport::Entry insert_random_box(const SimulationConfig& config, const RandomBoxInsertion& spec,
+                                         std::vector<NewParticle>& placed) {
+  const PeriodicBox box(config.domain);
+  double largest = 0.0;
+  for (const Population& p : config.populations) largest = std::max(largest, p.diameter_max_m);
+  OccupancyGrid grid(box, largest, placed);
+  Random random(spec.seed);
+
+  std::vector<double> volume(spec.shares.size(), 0.0);
+  double total = 0.0;
+  std::int64_t count = 0;
+  std::int64_t attempts = 0;
+  while (total < spec.target_volume_m3 && attempts < spec.max_attempts) {
+    // The share furthest below its fraction of the volume placed so far goes next.
+    std::size_t share = 0;
+    double lag = std::numeric_limits<double>::infinity();
+    for (std::size_t s = 0; s < spec.shares.size(); ++s) {
+      const double relative = volume[s] / spec.shares[s].volume_fraction;
+      if (relative < lag) {
+        lag = relative;
+        share = s;
+      }
+    }
+    const Population& population = config.populations[spec.shares[share].population];
+    const double radius = 0.5 * random.uniform(population.diameter_min_m, population.diameter_max_m);
+    const Box inner = centre_region(spec.region, radius, box);
+    // Several tries at one size, so that a crowded region does not bias the size distribution.
+    bool done = false;
+    for (int trial = 0; trial < 64 && attempts < spec.max_attempts && !done; ++trial, ++attempts) {
+      Vector3 centre;
+      for (int axis = 0; axis < 3; ++axis) centre[axis] = random.uniform(inner.lower_m[axis], inner.upper_m[axis]);
+      box.wrap(centre);
+      if (grid.overlaps(centre, radius)) continue;
+      placed.push_back({spec.shares[share].population, centre, Vector3::Zero(), Vector3::Zero(), radius,
+                        population.temperature_k});
+      grid.add(static_cast<int>(placed.size()) - 1);
+      volume[share] += sphere_volume(radius);
+      total += sphere_volume(radius);
+      ++count;
+      done = true;
+    }
+  }
+  std::ostringstream outcome;
+  if (total >= spec.target_volume_m3) {
+    outcome << "target volume reached";
+  } else {
+    outcome << "stopped after " << attempts << " attempts with " << total / spec.target_volume_m3 * 100.0
+            << "% of the target volume: the region is too full for random insertion (enlarge it)";
+  }
+  return {"random_box", count, total, outcome.str()};
+}
+
+InsertionReport::Entry insert_lattice(const SimulationConfig& config, const LatticeInsertion& spec,
+                                      std::vector<NewParticle>& placed) {
+  const Population& population = config.populations[spec.population];
+  Random random(spec.seed);
+  std::array<int, 3> sites{};
+  for (int axis = 0; axis < 3; ++axis) {
+    sites[axis] = static_cast<int>(std::floor((spec.region.upper_m[axis] - spec.region.lower_m[axis]) / spec.spacing_m));
+  }
+  std::int64_t count = 0;
+  double total = 0.0;
+  for (int k = 0; k < sites[2] && count < spec.max_count; ++k) {
+    for (int j = 0; j < sites[1] && count < spec.max_count; ++j) {
+      for (int i = 0; i < sites[0] && count < spec.max_count; ++i) {
+        NewParticle p;
+        p.population = spec.population;
+        p.radius_m = 0.5 * random.uniform(population.diameter_min_m, population.diameter_max_m);
+        p.temperature_k = population.temperature_k;
+        const Vector3 site = spec.region.lower_m + spec.spacing_m * Vector3(i + 0.5, j + 0.5, k + 0.5);
+        for (int axis = 0; axis < 3; ++axis) {
+          p.position_m[axis] = site[axis] + random.uniform(-spec.jitter_m, spec.jitter_m);
+          p.velocity_m_per_s[axis] =
+              random.uniform(-spec.velocity_amplitude_m_per_s, spec.velocity_amplitude_m_per_s);
+        }
+        placed.push_back(p);
+        total += sphere_volume(p.radius_m);
+        ++count;
+      }
+    }
+  }
+  const bool capped = count >= spec.max_count;
+  return {"lattice", count, total, capped ? "reached max_count" : "filled every lattice site"};
+}
+
+InsertionReport::Entry insert_explicit(const ExplicitInsertion& spec, std::vector<NewParticle>& placed) {
+  double total = 0.0;
+  for (const ExplicitParticle& e : spec.particles) {
+    placed.push_back({e.population, e.position_m, e.velocity_m_per_s, e.angular_velocity_rad_per_s, e.radius_m,
+                      e.temperature_k});
+    total += sphere_volume(e.radius_m);
+  }
+  return {"explicit", static_cast<std::int64_t>(spec.particles.size()), total, "placed every listed particle"};
+}
+
+}  // namespace
+
+std::vector<NewParticle> insert_particles(const SimulationConfig& config, InsertionReport& report) {
+  std::vector<NewParticle> placed;
+  for (const Insertion& insertion : config.insertions) {
+    report.entries.push_back(std::visit(
+        [&](const auto& spec) {
+          using Spec = std::decay_t<decltype(spec)>;
+          if constexpr (std::is_same_v<Spec, RandomBoxInsertion>) return insert_random_box(config, spec, placed);
+          if constexpr (std::is_same_v<Spec, LatticeInsertion>) return insert_lattice(config, spec, placed);
+          if constexpr (std::is_same_v<Spec, ExplicitInsertion>) return insert_explicit(spec, placed);
+        },
+        insertion));
+  }
+  return placed;
+}
+
+}  // namespace powderdem

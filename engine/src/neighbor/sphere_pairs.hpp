@@ -1,0 +1,40 @@
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "geometry/periodic_box.hpp"
+
+namespace powderdem::neighbor {
+
+// A half list of sphere pairs: b's periodic image nearest a is at position[b] + shift.
+struct SpherePairs {
+  std::vector<std::int32_t> a;
+  std::vector<std::int32_t> b;
+  std::vector<Vector3> shift_m;
+
+  std::size_t size() const { return a.size(); }
+  void clear() {
+    a.clear();
+    b.clear();
+    shift_m.clear();
+  }
+  void add(std::int32_t first, std::int32_t second, const Vector3& shift) {
+    a.push_back(first);
+    b.push_back(second);
+    shift_m.push_back(shift);
+  }
+};
+
+// What the pair searches read: spheres, their owners (pairs within one body are skipped) and the
+// margin added to r_a + r_b.
+struct PairQuery {
+  const Eigen::Matrix3Xd& position_m;
+  const Eigen::VectorXd& radius_m;
+  const std::vector<std::int32_t>& owner;
+  const PeriodicBox& box;
+  double margin_m;
+};
+
+}  // namespace powderdem::neighbor
