@@ -1,0 +1,549 @@
+// Scene -> SimulationConfig: every value checked (nothing may start on an invalid scene), names
+// turned into indices, A_n derived where a restitution target is given.
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "powderdem/collision.hpp"
+#include "powderdem/scene/scene.hpp"
+#include "powderdem/time_step.hpp"
+#include "scene_internal.hpp"
+
+namespace powderdem::scene {
+namespace {
+
+using internal::format_number;
+using internal::indexed;
+using internal::join;
+
+constexpr double table1_d50_m = 29.6e-6;
+constexpr double paper_impact_speed_m_per_s = 0.05;  // where the paper quotes e = 0.7
+constexpr std::array<const char*, 3> axis_names{"x", "y", "z"};
+
+// Four significant digits, for the derivation lines.
+std::string brief(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", value);
+  return buffer;
+}
+
+[[noreturn]] void reject(const std::string& path, const std::string& reason) {
+  throw ConfigError(path, reason);
+}
+
+double positive(double value, const std::string& path) {
+  if (!(value > 0.0)) reject(path, "must be > 0, got " + format_number(value));
+  return value;
+}
+
+double non_negative(double value, const std::string& path) {
+  if (!(value >= 0.0)) reject(path, "must be >= 0, got " + format_number(value));
+  return value;
+}
+
+struct Interval {
+  double low;
+  double high;
+  bool low_closed;
+  bool high_closed;
+};
+
+double within(double value, const std::string& path, const Interval& range, const std::string& note = "") {
+  const bool above = range.low_closed ? value >= range.low : value > range.low;
+  const bool below = range.high_closed ? value <= range.high : value < range.high;
+  if (!above || !below) {
+    reject(path, "must be in " + std::string(range.low_closed ? "[" : "(") + format_number(range.low) + ", " +
+                     format_number(range.high) + (range.high_closed ? "]" : ")") + note + ", got " +
+                     format_number(value));
+  }
+  return value;
+}
+
+double at_least(double value, const std::string& path, double bound, const std::string& what) {
+  if (!(value >= bound)) {
+    reject(path, "must be >= " + what + " (" + format_number(bound) + "), got " + format_number(value));
+  }
+  return value;
+}
+
+std::int64_t at_least_one(std::int64_t value, const std::string& path) {
+  if (value < 1) reject(path, "must be >= 1, got " + std::to_string(value));
+  return value;
+}
+
+// NaN and Inf are rejected wherever they occur, before any default is derived from them.
+void require_finite(const google::protobuf::Message& message, const std::string& path) {
+  using google::protobuf::FieldDescriptor;
+  const auto& reflection = *message.GetReflection();
+  std::vector<const FieldDescriptor*> fields;
+  reflection.ListFields(message, &fields);
+  for (const FieldDescriptor* field : fields) {
+    if (field->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
+      if (field->is_repeated()) {
+        for (int i = 0; i < reflection.FieldSize(message, field); ++i) {
+          require_finite(reflection.GetRepeatedMessage(message, field, i),
+                         join(path, indexed(field->name(), i)));
+        }
+      } else {
+        require_finite(reflection.GetMessage(message, field), join(path, field->name()));
+      }
+    } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE && !field->is_repeated()) {
+      const double value = reflection.GetDouble(message, field);
+      if (!std::isfinite(value))
+        reject(join(path, field->name()), "must be finite, got " + format_number(value));
+    }
+  }
+}
+
+Vector3 to_vector(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+// Name -> index for the entries a scene refers to by name.
+class NameTable {
+ public:
+  NameTable(std::string kind, std::string list_path)
+      : kind_(std::move(kind)), list_path_(std::move(list_path)) {}
+
+  void add(const std::string& name, int index) {
+    const auto [it, added] = index_.emplace(name, index);
+    if (!added) {
+      reject(join(indexed(list_path_, static_cast<std::size_t>(index)), "name"),
+             "duplicate name '" + name + "' (also " +
+                 indexed(list_path_, static_cast<std::size_t>(it->second)) + ")");
+    }
+  }
+
+  int find(const std::string& name, const std::string& path) const {
+    const auto it = index_.find(name);
+    if (it != index_.end()) return it->second;
+    std::string known;
+    for (const auto& entry : index_) known += (known.empty() ? "" : ", ") + entry.first;
+    reject(path, "no " + kind_ + " named '" + name + "' (known: " + known + ")");
+  }
+
+ private:
+  std::string kind_;
+  std::string list_path_;
+  std::map<std::string, int> index_;
+};
+
+// Two equal spheres of this material, unsoftened: m* = m/2, R* = r/2, E*_0 of the material with
+// itself, ((1 - nu^2)/E + (1 - nu^2)/E)^-1.
+CollisionPartners equal_spheres(const Material& m, double diameter_m) {
+  const double radius_m = 0.5 * diameter_m;
+  const double mass_kg = m.density_kg_per_m3 * 4.0 / 3.0 * units::pi * radius_m * radius_m * radius_m;
+  return {0.5 * mass_kg, 0.5 * radius_m,
+          m.youngs_modulus_pa / (2.0 * (1.0 - m.poisson_ratio * m.poisson_ratio))};
+}
+
+Material convert_material(const v1::Material& in, const std::string& path) {
+  Material m;
+  m.name = in.name();
+  m.density_kg_per_m3 = positive(in.density_kg_per_m3(), join(path, "density_kg_per_m3"));
+  m.youngs_modulus_pa = positive(in.youngs_modulus_pa(), join(path, "youngs_modulus_pa"));
+  m.physical_youngs_modulus_pa =
+      positive(in.physical_youngs_modulus_pa(), join(path, "physical_youngs_modulus_pa"));
+  m.poisson_ratio = within(in.poisson_ratio(), join(path, "poisson_ratio"), {0.0, 0.5, true, false});
+  m.friction_coefficient = non_negative(in.friction_coefficient(), join(path, "friction_coefficient"));
+  m.surface_energy_j_per_m2 =
+      non_negative(in.surface_energy_j_per_m2(), join(path, "surface_energy_j_per_m2"));
+  m.melting_temperature_k = positive(in.melting_temperature_k(), join(path, "melting_temperature_k"));
+  m.transition_width_k = positive(in.transition_width_k(), join(path, "transition_width_k"));
+  m.heat_capacity_j_per_kg_k =
+      positive(in.heat_capacity_j_per_kg_k(), join(path, "heat_capacity_j_per_kg_k"));
+  m.thermal_conductivity_w_per_m_k =
+      non_negative(in.thermal_conductivity_w_per_m_k(), join(path, "thermal_conductivity_w_per_m_k"));
+  m.emissivity = within(in.emissivity(), join(path, "emissivity"), {0.0, 1.0, true, true});
+  m.latent_heat_j_per_kg = non_negative(in.latent_heat_j_per_kg(), join(path, "latent_heat_j_per_kg"));
+  m.convection_coefficient_w_per_m2_k =
+      non_negative(in.convection_coefficient_w_per_m2_k(), join(path, "convection_coefficient_w_per_m2_k"));
+  if (in.has_restitution()) {
+    const v1::RestitutionTarget& target = in.restitution();
+    const std::string target_path = join(path, "restitution");
+    const double e = within(target.coefficient(), join(target_path, "coefficient"), {0.0, 1.0, false, false});
+    const double speed = positive(target.impact_speed_m_per_s(), join(target_path, "impact_speed_m_per_s"));
+    const double diameter =
+        positive(target.reference_diameter_m(), join(target_path, "reference_diameter_m"));
+    m.normal_dissipation_s = dissipation_for_restitution(e, equal_spheres(m, diameter), speed);
+  } else {
+    m.normal_dissipation_s = non_negative(in.normal_dissipation_s(), join(path, "normal_dissipation_s"));
+  }
+  return m;
+}
+
+// `filled` is the material with its defaults, `given` as the scene wrote it.
+std::string dissipation_derivation(const v1::Material& filled, const v1::Material& given, const Material& m,
+                                   const std::string& path, double reference_diameter_m) {
+  const std::string head = path + " '" + m.name + "': A_n = " + brief(m.normal_dissipation_s) + " s";
+  if (filled.has_restitution()) {
+    const v1::RestitutionTarget& target = filled.restitution();
+    const CollisionPartners pair = equal_spheres(m, target.reference_diameter_m());
+    char check[32];
+    std::snprintf(check, sizeof check, "%.6f",
+                  restitution_coefficient(m.normal_dissipation_s, pair, target.impact_speed_m_per_s()));
+    return head + ", solved for restitution " + format_number(target.coefficient()) + " at " +
+           format_number(target.impact_speed_m_per_s()) +
+           " m/s between two spheres of d = " + brief(target.reference_diameter_m() * 1e6) +
+           " um (E*_0 = " + brief(pair.effective_modulus_pa) + " Pa, m* = " + brief(pair.effective_mass_kg) +
+           " kg); restitution_coefficient(A_n) = " + check;
+  }
+  const bool defaulted = given.dissipation_case() == v1::Material::DISSIPATION_NOT_SET;
+  const double e = restitution_coefficient(m.normal_dissipation_s, equal_spheres(m, reference_diameter_m),
+                                           paper_impact_speed_m_per_s);
+  return head + (defaulted ? " (Table 1 default)" : " (given)") + "; it gives restitution " + brief(e) +
+         " at " + format_number(paper_impact_speed_m_per_s) +
+         " m/s between two spheres of d = " + brief(reference_diameter_m * 1e6) + " um";
+}
+
+Domain convert_domain(const v1::Domain& in) {
+  Domain d;
+  d.lower_m = to_vector(in.box().lower_m());
+  d.upper_m = to_vector(in.box().upper_m());
+  for (int a = 0; a < 3; ++a) {
+    if (!(d.upper_m[a] > d.lower_m[a])) {
+      reject(std::string("domain.box.upper_m.") + axis_names[a],
+             "must be > domain.box.lower_m." + std::string(axis_names[a]) + " (" +
+                 format_number(d.lower_m[a]) + "), got " + format_number(d.upper_m[a]));
+    }
+  }
+  d.periodic_x = in.periodic_x();
+  d.periodic_y = in.periodic_y();
+  if (in.has_removal_x_m()) {
+    d.removal_x_m = within(in.removal_x_m(), "domain.removal_x_m",
+                           {d.lower_m.x(), d.upper_m.x(), false, true}, " (inside the domain)");
+  }
+  return d;
+}
+
+void require_inside(const Vector3& point, const Domain& domain, const std::string& path) {
+  for (int a = 0; a < 3; ++a) {
+    within(point[a], join(path, axis_names[a]), {domain.lower_m[a], domain.upper_m[a], true, true},
+           " (inside the domain)");
+  }
+}
+
+// A region inside the domain, at least `min_extent_m` long on every axis.
+Box convert_region(const v1::Box& in, const std::string& path, const Domain& domain, double min_extent_m,
+                   const std::string& extent_reason) {
+  Box box{to_vector(in.lower_m()), to_vector(in.upper_m())};
+  require_inside(box.lower_m, domain, join(path, "lower_m"));
+  require_inside(box.upper_m, domain, join(path, "upper_m"));
+  for (int a = 0; a < 3; ++a) {
+    const double extent = box.upper_m[a] - box.lower_m[a];
+    if (!(extent >= min_extent_m)) {
+      reject(join(path, "upper_m." + std::string(axis_names[a])),
+             "must exceed lower_m." + std::string(axis_names[a]) + " by at least " + extent_reason + " (" +
+                 format_number(min_extent_m) + " m), got an extent of " + format_number(extent) + " m");
+    }
+  }
+  return box;
+}
+
+class Resolver {
+ public:
+  explicit Resolver(const v1::Scene& given)
+      : given_(given),
+        scene_(internal::with_defaults(given)),
+        materials_("material", "materials"),
+        populations_("population", "populations") {}
+
+  ResolvedScene run() {
+    ResolvedScene out;
+    SimulationConfig& c = out.config;
+    c.domain = convert_domain(scene_.domain());
+    convert_materials(c);
+    convert_populations(c);
+    describe_materials(c, out.derivations);
+    convert_models(c, out.derivations);
+    check_periodic_lengths(c);
+    convert_planes(c);
+    convert_blade(c);
+    convert_insertions(c);
+    c.gravity_m_per_s2 = to_vector(scene_.gravity_m_per_s2());
+    convert_time(c);
+    out.output.snapshot_interval_s =
+        positive(scene_.output().snapshot_interval_s(), "output.snapshot_interval_s");
+    out.output.series_interval_s = positive(scene_.output().series_interval_s(), "output.series_interval_s");
+    describe_time_step(c, out.derivations);
+    return out;
+  }
+
+ private:
+  void convert_materials(SimulationConfig& c) {
+    c.materials.clear();
+    for (int i = 0; i < scene_.materials_size(); ++i) {
+      const std::string path = indexed("materials", i);
+      materials_.add(scene_.materials(i).name(), i);
+      c.materials.push_back(convert_material(scene_.materials(i), path));
+    }
+  }
+
+  void convert_populations(SimulationConfig& c) {
+    if (scene_.populations().empty()) reject("populations", "at least one population is required");
+    for (int i = 0; i < scene_.populations_size(); ++i) {
+      const v1::Population& in = scene_.populations(i);
+      const std::string path = indexed("populations", i);
+      populations_.add(in.name(), i);
+      Population p;
+      p.name = in.name();
+      p.material = materials_.find(in.material(), join(path, "material"));
+      p.diameter_min_m = positive(in.diameter_min_m(), join(path, "diameter_min_m"));
+      p.diameter_max_m =
+          at_least(in.diameter_max_m(), join(path, "diameter_max_m"), p.diameter_min_m, "diameter_min_m");
+      p.temperature_k = positive(in.temperature_k(), join(path, "temperature_k"));
+      largest_diameter_m_ = std::max(largest_diameter_m_, p.diameter_max_m);
+      c.populations.push_back(p);
+    }
+  }
+
+  void describe_materials(const SimulationConfig& c, std::vector<std::string>& derivations) const {
+    for (std::size_t i = 0; i < c.materials.size(); ++i) {
+      double sum_m = 0.0;
+      int count = 0;
+      for (const Population& p : c.populations) {
+        if (p.material != static_cast<int>(i)) continue;
+        sum_m += 0.5 * (p.diameter_min_m + p.diameter_max_m);
+        ++count;
+      }
+      const v1::Material& given = i < static_cast<std::size_t>(given_.materials_size())
+                                      ? given_.materials(static_cast<int>(i))
+                                      : v1::Material::default_instance();
+      derivations.push_back(dissipation_derivation(scene_.materials(static_cast<int>(i)), given,
+                                                   c.materials[i], indexed("materials", i),
+                                                   count > 0 ? sum_m / count : table1_d50_m));
+    }
+  }
+
+  void convert_models(SimulationConfig& c, std::vector<std::string>& derivations) const {
+    const v1::Models& in = scene_.models();
+    switch (in.tangential()) {
+      case v1::TANGENTIAL_MODEL_NONE:
+        c.models.tangential = TangentialModel::kNone;
+        break;
+      case v1::TANGENTIAL_MODEL_MINDLIN:
+        c.models.tangential = TangentialModel::kMindlin;
+        break;
+      default:
+        reject("models.tangential", "unknown value " + std::to_string(in.tangential()));
+    }
+    switch (in.adhesion()) {
+      case v1::ADHESION_MODEL_NONE:
+        c.models.adhesion = AdhesionModel::kNone;
+        break;
+      case v1::ADHESION_MODEL_JKR:
+        c.models.adhesion = AdhesionModel::kJkr;
+        break;
+      default:
+        reject("models.adhesion", "unknown value " + std::to_string(in.adhesion()));
+    }
+    c.models.thermal_softening = in.thermal_softening();
+    c.models.modulus_floor_fraction =
+        within(in.modulus_floor_fraction(), "models.modulus_floor_fraction", {0.0, 1.0, false, true});
+    if (given_.models().adhesion() == v1::ADHESION_MODEL_UNSPECIFIED) {
+      derivations.push_back(c.models.adhesion == AdhesionModel::kJkr
+                                ? "models.adhesion: JKR, since a material has a positive surface energy"
+                                : "models.adhesion: none, since every surface energy is 0");
+    }
+  }
+
+  // The minimum image convention holds only while no contact reaches half the box.
+  void check_periodic_lengths(SimulationConfig& c) {
+    c.skin_m = positive(scene_.skin_m(), "skin_m");
+    const double needed_m = 2.0 * (largest_diameter_m_ + c.skin_m);
+    const bool periodic[2] = {c.domain.periodic_x, c.domain.periodic_y};
+    for (int a = 0; a < 2; ++a) {
+      const double length_m = c.domain.upper_m[a] - c.domain.lower_m[a];
+      if (periodic[a] && length_m < needed_m) {
+        reject(std::string("domain.periodic_") + axis_names[a],
+               "the box is " + format_number(length_m) + " m long in " + axis_names[a] +
+                   ", less than 2 x (largest diameter + skin_m) = " + format_number(needed_m) +
+                   " m, which periodic contacts need");
+      }
+    }
+  }
+
+  void convert_planes(SimulationConfig& c) {
+    NameTable names("wall", "walls");
+    if (scene_.has_substrate()) {
+      const v1::Substrate& in = scene_.substrate();
+      PlaneWall substrate;
+      substrate.name = "substrate";
+      substrate.point_m =
+          Vector3(c.domain.lower_m.x(), c.domain.lower_m.y(),
+                  within(in.z_m(), "substrate.z_m", {c.domain.lower_m.z(), c.domain.upper_m.z(), true, false},
+                         " (inside the domain)"));
+      substrate.normal = Vector3::UnitZ();
+      substrate.material = materials_.find(in.material(), "substrate.material");
+      substrate.temperature_k = positive(in.temperature_k(), "substrate.temperature_k");
+      c.planes.push_back(substrate);
+    }
+    for (int i = 0; i < scene_.walls_size(); ++i) {
+      const v1::Wall& in = scene_.walls(i);
+      const std::string path = indexed("walls", i);
+      if (in.name() == "substrate" && scene_.has_substrate()) {
+        reject(join(path, "name"), "'substrate' is the name of the substrate plane");
+      }
+      names.add(in.name(), i);
+      PlaneWall wall;
+      wall.name = in.name();
+      wall.point_m = to_vector(in.point_m());
+      require_inside(wall.point_m, c.domain, join(path, "point_m"));
+      const Vector3 normal = to_vector(in.normal());
+      if (!(normal.norm() > 0.0)) reject(join(path, "normal"), "must not be zero");
+      wall.normal = normal.normalized();
+      wall.material = materials_.find(in.material(), join(path, "material"));
+      wall.temperature_k = positive(in.temperature_k(), join(path, "temperature_k"));
+      c.planes.push_back(wall);
+    }
+  }
+
+  void convert_blade(SimulationConfig& c) const {
+    if (!scene_.has_blade()) return;
+    const v1::Blade& in = scene_.blade();
+    Blade b;
+    b.material = materials_.find(in.material(), "blade.material");
+    b.temperature_k = positive(in.temperature_k(), "blade.temperature_k");
+    b.gap_m = positive(in.gap_m(), "blade.gap_m");
+    b.thickness_m = positive(in.thickness_m(), "blade.thickness_m");
+    b.height_m = positive(in.height_m(), "blade.height_m");
+    b.start_x_m = in.start_x_m();
+    b.speed_m_per_s = non_negative(in.speed_m_per_s(), "blade.speed_m_per_s");
+    b.start_time_s = non_negative(in.start_time_s(), "blade.start_time_s");
+    b.stop_x_m = at_least(in.stop_x_m(), "blade.stop_x_m", b.start_x_m, "blade.start_x_m");
+    c.blade = b;
+  }
+
+  void convert_insertions(SimulationConfig& c) const {
+    if (scene_.insertions().empty()) reject("insertions", "at least one insertion is required");
+    for (int i = 0; i < scene_.insertions_size(); ++i) {
+      const v1::Insertion& in = scene_.insertions(i);
+      const std::string path = indexed("insertions", i);
+      switch (in.kind_case()) {
+        case v1::Insertion::kRandomBox:
+          c.insertions.emplace_back(convert_random_box(c, in.random_box(), join(path, "random_box")));
+          break;
+        case v1::Insertion::kLattice:
+          c.insertions.emplace_back(convert_lattice(c, in.lattice(), join(path, "lattice")));
+          break;
+        case v1::Insertion::kExplicitList:
+          c.insertions.emplace_back(convert_explicit(c, in.explicit_list(), join(path, "explicit_list")));
+          break;
+        case v1::Insertion::KIND_NOT_SET:
+          reject(path, "set one of random_box, lattice, explicit_list");
+      }
+    }
+  }
+
+  RandomBoxInsertion convert_random_box(const SimulationConfig& c, const v1::RandomBoxInsertion& in,
+                                        const std::string& path) const {
+    RandomBoxInsertion r;
+    r.target_volume_m3 = positive(in.target_volume_m3(), join(path, "target_volume_m3"));
+    double total = 0.0;
+    double largest_m = 0.0;
+    for (int s = 0; s < in.shares_size(); ++s) {
+      const std::string share_path = join(path, indexed("shares", s));
+      const int population = populations_.find(in.shares(s).population(), join(share_path, "population"));
+      const double fraction = positive(in.shares(s).volume_fraction(), join(share_path, "volume_fraction"));
+      r.shares.push_back({population, fraction});
+      total += fraction;
+      largest_m = std::max(largest_m, c.populations[population].diameter_max_m);
+    }
+    for (auto& share : r.shares) share.volume_fraction /= total;
+    // Centres keep a radius from every face of the region.
+    r.region = convert_region(in.region(), join(path, "region"), c.domain, largest_m,
+                              "the largest diameter inserted");
+    r.seed = in.seed();
+    r.max_attempts = at_least_one(in.max_attempts(), join(path, "max_attempts"));
+    return r;
+  }
+
+  LatticeInsertion convert_lattice(const SimulationConfig& c, const v1::LatticeInsertion& in,
+                                   const std::string& path) const {
+    LatticeInsertion l;
+    l.population = populations_.find(in.population(), join(path, "population"));
+    l.jitter_m = non_negative(in.jitter_m(), join(path, "jitter_m"));
+    // Neighbouring sites, each jittered towards the other, must not overlap.
+    l.spacing_m = at_least(in.spacing_m(), join(path, "spacing_m"),
+                           c.populations[l.population].diameter_max_m + 2.0 * l.jitter_m,
+                           "the population's largest diameter + 2 x jitter_m");
+    l.velocity_amplitude_m_per_s =
+        non_negative(in.velocity_amplitude_m_per_s(), join(path, "velocity_amplitude_m_per_s"));
+    l.max_count = at_least_one(in.max_count(), join(path, "max_count"));
+    l.seed = in.seed();
+    l.region =
+        convert_region(in.region(), join(path, "region"), c.domain, l.spacing_m, "spacing_m (one site)");
+    return l;
+  }
+
+  ExplicitInsertion convert_explicit(const SimulationConfig& c, const v1::ExplicitInsertion& in,
+                                     const std::string& path) const {
+    if (in.particles().empty()) reject(join(path, "particles"), "must list at least one particle");
+    ExplicitInsertion e;
+    for (int i = 0; i < in.particles_size(); ++i) {
+      const v1::ExplicitParticle& p = in.particles(i);
+      const std::string particle_path = join(path, indexed("particles", i));
+      ExplicitParticle out;
+      out.population = populations_.find(p.population(), join(particle_path, "population"));
+      const Population& population = c.populations[out.population];
+      out.radius_m = within(p.radius_m(), join(particle_path, "radius_m"),
+                            {0.5 * population.diameter_min_m, 0.5 * population.diameter_max_m, true, true},
+                            " (the radii of population '" + population.name + "')");
+      out.position_m = to_vector(p.position_m());
+      require_inside(out.position_m, c.domain, join(particle_path, "position_m"));
+      out.velocity_m_per_s = to_vector(p.velocity_m_per_s());
+      out.angular_velocity_rad_per_s = to_vector(p.angular_velocity_rad_per_s());
+      out.temperature_k = positive(p.temperature_k(), join(particle_path, "temperature_k"));
+      e.particles.push_back(out);
+    }
+    return e;
+  }
+
+  void convert_time(SimulationConfig& c) const {
+    const v1::TimeStep& t = scene_.time_step();
+    c.time_step.fixed_dt_s = non_negative(t.fixed_dt_s(), "time_step.fixed_dt_s");
+    c.time_step.fraction = within(t.fraction(), "time_step.fraction", {0.0, 1.0, false, true});
+    c.time_step.max_expected_speed_m_per_s =
+        positive(t.max_expected_speed_m_per_s(), "time_step.max_expected_speed_m_per_s");
+    c.end_time_s = positive(scene_.end_time_s(), "end_time_s");
+    const v1::Guards& g = scene_.guards();
+    c.guards.max_overlap_ratio = positive(g.max_overlap_ratio(), "guards.max_overlap_ratio");
+    c.guards.max_speed_m_per_s = positive(g.max_speed_m_per_s(), "guards.max_speed_m_per_s");
+    c.guards.check_interval_steps = at_least_one(g.check_interval_steps(), "guards.check_interval_steps");
+  }
+
+  static void describe_time_step(const SimulationConfig& c, std::vector<std::string>& derivations) {
+    const TimeStepEstimate estimate = estimate_time_step(c);
+    const double estimated_s =
+        c.time_step.fraction * std::min(estimate.rayleigh_time_s, estimate.hertz_contact_time_s);
+    const std::string basis = brief(c.time_step.fraction) + " x min(Rayleigh time " +
+                              brief(estimate.rayleigh_time_s) + " s, Hertz contact time " +
+                              brief(estimate.hertz_contact_time_s) + " s of " + estimate.limiting_contact +
+                              " at " + brief(c.time_step.max_expected_speed_m_per_s) + " m/s)";
+    if (c.time_step.fixed_dt_s > 0.0) {
+      derivations.push_back("time step: fixed dt = " + brief(c.time_step.fixed_dt_s) +
+                            " s; the estimate would be " + basis + " = " + brief(estimated_s) + " s");
+    } else {
+      derivations.push_back("time step: dt = " + basis + " = " + brief(estimate.dt_s) + " s");
+    }
+  }
+
+  const v1::Scene& given_;
+  const v1::Scene scene_;
+  NameTable materials_;
+  NameTable populations_;
+  double largest_diameter_m_ = 0.0;
+};
+
+}  // namespace
+
+ResolvedScene resolve_scene(const v1::Scene& scene) {
+  require_finite(scene, "");
+  return Resolver(scene).run();
+}
+
+}  // namespace powderdem::scene

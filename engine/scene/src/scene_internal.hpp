@@ -1,0 +1,41 @@
+#pragma once
+// Pieces shared by the scene layer's translation units.
+
+#include <google/protobuf/message.h>
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "powderdem/v1/scene.pb.h"
+
+namespace powderdem::scene::internal {
+
+// The scene with every default written out: optional fields set, empty references replaced by
+// the name they stand for, a default material added when none is listed. Never throws: values
+// that cannot be defaulted (an unknown name) stay as they are for the validator to report.
+// resolve_scene validates this form, so its error paths are the user's paths.
+v1::Scene with_defaults(const v1::Scene& scene);
+
+// "materials[0]" style path pieces.
+std::string indexed(std::string_view name, std::size_t index);
+std::string join(std::string_view parent, std::string_view field);
+
+struct PathStep {
+  std::string field;
+  std::optional<int> index;
+};
+// Throws ConfigError(path, ...) when the path is malformed.
+std::vector<PathStep> parse_field_path(std::string_view path);
+std::string format_field_path(const std::vector<PathStep>& steps, std::size_t count);
+
+// Parses JSON into `message` strictly; on failure throws ConfigError whose field path is
+// `prefix` joined with the path the parser reported.
+void parse_json_into(std::string_view json, google::protobuf::Message& message, std::string_view prefix);
+
+// The shortest text that reads back as the same double: "0.5", "1e-07".
+std::string format_number(double value);
+
+}  // namespace powderdem::scene::internal
