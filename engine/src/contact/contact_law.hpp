@@ -29,7 +29,9 @@ struct ContactGeometry {
 // Per-contact history, kept by the contact lists and re-mapped when they are rebuilt.
 struct ContactHistory {
   Vector3 spring_n = Vector3::Zero();
-  bool in_contact = false;  // JKR hysteresis: a contact made at touch lives on until -xi_t
+  // Set while touching, under every law: the lists carry only such histories through a rebuild.
+  // For JKR it is also the hysteresis: a contact made at touch lives on until -xi_t.
+  bool in_contact = false;
 };
 
 struct ContactResult {
@@ -82,6 +84,7 @@ struct ContactLaw {
         history = ContactHistory{};
         return false;
       }
+      history.in_contact = true;
       contact_radius = std::sqrt(r * g.overlap_m);
       normal_force = dissipative_hertz_force(hertz_elastic_constant(modulus, r), g.overlap_m,
                                              overlap_rate, p.dissipation_s);

@@ -101,6 +101,7 @@ struct Simulation::Impl {
   double max_overlap_ratio = 0.0;
   std::int64_t max_overlap_body = -1;
   std::string failure;
+  std::int64_t failure_body = -1;
 
   explicit Impl(SimulationConfig c) : config(std::move(c)) { derive_parameters(); }
 
@@ -473,6 +474,7 @@ struct Simulation::Impl {
     std::ostringstream message;
     message << what << " (body " << body << ", t = " << time_s << " s, step " << step << ")";
     failure = message.str();
+    failure_body = body;
     throw SimulationFailure(failure, body, time_s);
   }
 
@@ -655,7 +657,7 @@ Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 void Simulation::step(std::int64_t steps) {
-  if (!impl_->failure.empty()) throw SimulationFailure(impl_->failure, impl_->max_overlap_body, impl_->time_s);
+  if (!impl_->failure.empty()) throw SimulationFailure(impl_->failure, impl_->failure_body, impl_->time_s);
   for (std::int64_t k = 0; k < steps; ++k) impl_->advance();
 }
 

@@ -1,0 +1,56 @@
+#include <gtest/gtest.h>
+
+#include <array>
+
+#include "contact/contact_law.hpp"
+#include "powderdem/simulation.hpp"
+#include "powderdem_test/assertions.hpp"
+#include "powderdem_test/scene_builder.hpp"
+
+namespace powderdem {
+namespace {
+
+using test::relatively_near;
+
+// A model switched off must cost nothing: the loop is compiled without it, not branched around it.
+TEST(ContactLawSelection, EveryCombinationOfModelsGetsItsOwnInstantiation) {
+  for (bool softening : {false, true}) {
+    for (TangentialModel tangential : {TangentialModel::kNone, TangentialModel::kMindlin}) {
+      for (AdhesionModel adhesion : {AdhesionModel::kNone, AdhesionModel::kJkr}) {
+        ContactModels models;
+        models.thermal_softening = softening;
+        models.tangential = tangential;
+        models.adhesion = adhesion;
+        const auto flags = contact::with_contact_law(models, []<class Law>() {
+          return std::array<bool, 3>{Law::softening, Law::tangential, Law::adhesion};
+        });
+        EXPECT_EQ(flags, (std::array<bool, 3>{softening, tangential == TangentialModel::kMindlin,
+                                              adhesion == AdhesionModel::kJkr}));
+      }
+    }
+  }
+}
+
+// Two spheres of a material with gamma > 0, touching with an overlap of 1e-12 m: JKR pulls them
+// together with (8/3) pi gamma R*; with adhesion off the engine uses the Hertz law, which pushes.
+TEST(ContactLawSelection, AdhesionOffMeansNoAttractionDespiteASurfaceEnergy) {
+  auto force_on_right_sphere = [](AdhesionModel adhesion) {
+    test::SceneBuilder scene;
+    scene.models(TangentialModel::kNone, adhesion, false);
+    const double centre = test::kRadius - 0.5e-12;
+    scene.sphere(Vector3(-centre, 0.0, 0.0), Vector3::Zero());
+    scene.sphere(Vector3(centre, 0.0, 0.0), Vector3::Zero());
+    Simulation simulation(scene.build());
+    EXPECT_GT(simulation.config().materials[0].surface_energy_j_per_m2, 0.0);
+    return simulation.bodies().force_n(0, 1);
+  };
+  const double r_star = 0.5 * test::kRadius;
+  EXPECT_TRUE(relatively_near(force_on_right_sphere(AdhesionModel::kJkr),
+                              -8.0 / 3.0 * units::pi * test::kSurfaceEnergy * r_star, 1e-3));
+  const double rho = 4.0 / 3.0 * test::pa12_effective_modulus() * std::sqrt(r_star);
+  EXPECT_TRUE(relatively_near(force_on_right_sphere(AdhesionModel::kNone),
+                              rho * std::pow(1e-12, 1.5), 1e-3));
+}
+
+}  // namespace
+}  // namespace powderdem

@@ -1,0 +1,7 @@
+# Physics against analytic or independent solutions (ctest -L validation); each case runs in
+# well under a second, so none is labelled slow. docs/validation.md lists them with their results.
+foreach(name collision softening rolling jkr periodic restart)
+  powderdem_add_gtest(validation_${name}_tests LABELS validation
+    SOURCES ${name}_validation_test.cpp
+    LIBS powderdem_engine_internal)
+endforeach()

@@ -1,0 +1,103 @@
+// Continuing from save_state() must reproduce the uninterrupted run bit for bit, on a small packed
+// bed where friction springs, JKR hysteresis flags and periodic images all carry over.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include "powderdem/simulation.hpp"
+#include "powderdem_test/assertions.hpp"
+#include "powderdem_test/scene_builder.hpp"
+
+namespace powderdem {
+namespace {
+
+constexpr std::int64_t kBefore = 3000;  // steps before the checkpoint
+constexpr std::int64_t kAfter = 2000;
+
+// 64 PA12 spheres of 29.2-30 um on a 29.8 um lattice, periodic in x and y, on the hot substrate,
+// all models on: they start overlapping slightly and jostle under gravity with 20-40 contacts
+// alive at a time, so histories matter.
+SimulationConfig packed_bed() {
+  test::SceneBuilder scene;
+  scene.models(TangentialModel::kMindlin, AdhesionModel::kJkr, true)
+      .box(Vector3::Zero(), Vector3(119.2e-6, 119.2e-6, 0.3e-3), true, true)
+      .gravity(Vector3(0.0, 0.0, -9.81))
+      .substrate(443.0);
+  SimulationConfig& c = scene.config();
+  c.time_step.fixed_dt_s = 0.0;  // the engine's own estimate
+  c.populations[0].diameter_min_m = 29.2e-6;
+  LatticeInsertion lattice;
+  lattice.region = {Vector3::Zero(), Vector3(119.2e-6, 119.2e-6, 119.2e-6)};
+  lattice.spacing_m = 29.8e-6;
+  lattice.jitter_m = 0.1e-6;
+  lattice.velocity_amplitude_m_per_s = 0.02;
+  lattice.seed = 7;
+  c.insertions.push_back(lattice);
+  return scene.build();
+}
+
+template <class Matrix>
+bool bitwise_equal(const Matrix& x, const Matrix& y) {
+  return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(*x.data()) * x.size()) == 0;
+}
+
+// Every array of the bodies, byte for byte.
+::testing::AssertionResult identical_bodies(const BodyArrays& x, const BodyArrays& y) {
+  const bool same =
+      x.id == y.id && x.population == y.population && x.first_sphere == y.first_sphere &&
+      x.sphere_count == y.sphere_count && bitwise_equal(x.position_m, y.position_m) &&
+      bitwise_equal(x.velocity_m_per_s, y.velocity_m_per_s) &&
+      bitwise_equal(x.angular_velocity_rad_per_s, y.angular_velocity_rad_per_s) &&
+      bitwise_equal(x.force_n, y.force_n) && bitwise_equal(x.torque_n_m, y.torque_n_m) &&
+      bitwise_equal(x.mass_kg, y.mass_kg) &&
+      bitwise_equal(x.moment_of_inertia_kg_m2, y.moment_of_inertia_kg_m2) &&
+      bitwise_equal(x.temperature_k, y.temperature_k);
+  if (same) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << "largest position difference " << (x.position_m - y.position_m).cwiseAbs().maxCoeff()
+         << " m";
+}
+
+TEST(Restart, ContinuingFromSavedStateIsBitIdentical) {
+  const SimulationConfig config = packed_bed();
+  Simulation uninterrupted(config);
+  ASSERT_EQ(uninterrupted.bodies().size(), 64);
+  uninterrupted.step(kBefore);
+  const StateArchive checkpoint = uninterrupted.save_state();
+  const std::int64_t rebuilds_at_checkpoint = uninterrupted.diagnostics().neighbor_rebuilds;
+  uninterrupted.step(kAfter);
+
+  Simulation resumed(config, checkpoint);
+  EXPECT_EQ(resumed.step_index(), kBefore);
+  resumed.step(kAfter);
+  EXPECT_TRUE(identical_bodies(resumed.bodies(), uninterrupted.bodies()));
+  EXPECT_EQ(resumed.time_s(), uninterrupted.time_s());
+  EXPECT_EQ(resumed.diagnostics().contact_count, uninterrupted.diagnostics().contact_count);
+  EXPECT_EQ(resumed.diagnostics().neighbor_rebuilds, uninterrupted.diagnostics().neighbor_rebuilds);
+
+  // The run is one where the carried state matters: lists were rebuilt after the checkpoint,
+  // contacts carry loaded springs, and losing them changes the outcome.
+  EXPECT_GT(uninterrupted.diagnostics().neighbor_rebuilds, rebuilds_at_checkpoint);
+  EXPECT_GT(uninterrupted.diagnostics().contact_count, 16);
+  StateArchive forgetful = checkpoint;
+  std::vector<double>& springs = forgetful.reals.at("pair.spring_n");
+  const auto loaded =
+      std::count_if(springs.begin(), springs.end(), [](double s) { return s != 0.0; });
+  EXPECT_GT(loaded, 30);
+  std::fill(springs.begin(), springs.end(), 0.0);
+  Simulation without_springs(config, forgetful);
+  without_springs.step(kAfter);
+  EXPECT_FALSE(identical_bodies(without_springs.bodies(), uninterrupted.bodies()));
+  test::record("contacts_at_end", static_cast<double>(uninterrupted.diagnostics().contact_count));
+  test::record("loaded_spring_components_at_checkpoint", static_cast<double>(loaded));
+  test::record("position_drift_without_springs_m",
+               (without_springs.bodies().position_m - uninterrupted.bodies().position_m)
+                   .cwiseAbs()
+                   .maxCoeff());
+}
+
+}  // namespace
+}  // namespace powderdem

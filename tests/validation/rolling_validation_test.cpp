@@ -1,0 +1,108 @@
+// A sphere on the substrate under gravity tilted by theta, g (sin theta, 0, -cos theta): with
+// tan theta < 7 mu / 2 it rolls without slipping, dv/dt = (5/7) g sin theta and v = omega r; above
+// it slides, dv/dt = g (sin theta - mu cos theta), and friction spins it up at
+// d(omega r)/dt = (5/2) mu g cos theta.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "powderdem/simulation.hpp"
+#include "powderdem_test/assertions.hpp"
+#include "powderdem_test/pa12.hpp"
+#include "powderdem_test/scene_builder.hpp"
+
+namespace powderdem {
+namespace {
+
+using test::kRadius;
+using test::relatively_near;
+
+constexpr double kGravity = 9.81;
+constexpr double kDt = 1e-7;      // ~440 steps per period of the normal contact vibration
+constexpr double kSettle = 1e-3;  // the tangential spring's transient has decayed ~1000-fold
+constexpr double kDuration = 4e-3;
+
+struct Samples {
+  std::vector<double> time, speed, rim_speed;  // v_x and omega_y r
+};
+
+// Least-squares slope of y over t.
+double slope(const std::vector<double>& t, const std::vector<double>& y) {
+  const double n = static_cast<double>(t.size());
+  double st = 0.0, sy = 0.0, stt = 0.0, sty = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    st += t[k];
+    sy += y[k];
+    stt += t[k] * t[k];
+    sty += t[k] * y[k];
+  }
+  return (n * sty - st * sy) / (n * stt - st * st);
+}
+
+// After kSettle, every 20 steps until kDuration.
+Samples run_incline(double theta) {
+  test::SceneBuilder scene;
+  scene.models(TangentialModel::kMindlin, AdhesionModel::kNone, false)
+      .gravity(kGravity * Vector3(std::sin(theta), 0.0, -std::cos(theta)))
+      .time_step(kDt)
+      .substrate(393.0);
+  // Start at the static Hertz overlap (m g cos theta / rho)^{2/3}, so the normal vibration is
+  // small.
+  const double rho = 4.0 / 3.0 * test::pa12_effective_modulus() * std::sqrt(kRadius);
+  const double overlap =
+      std::pow(test::sphere_mass(kRadius) * kGravity * std::cos(theta) / rho, 2.0 / 3.0);
+  scene.sphere(Vector3(-0.2e-3, 0.0, kRadius - overlap), Vector3::Zero());
+  Simulation simulation(scene.build());
+  Samples s;
+  const auto& bodies = simulation.bodies();
+  while (simulation.time_s() < kDuration) {
+    simulation.step(20);
+    if (simulation.time_s() < kSettle) continue;
+    s.time.push_back(simulation.time_s());
+    s.speed.push_back(bodies.velocity_m_per_s(0, 0));
+    s.rim_speed.push_back(bodies.angular_velocity_rad_per_s(1, 0) * kRadius);
+  }
+  EXPECT_GT(simulation.diagnostics().neighbor_rebuilds, 5);  // the wall contact outlived rebuilds
+  return s;
+}
+
+TEST(Incline, BelowTheThresholdTheSphereRollsWithoutSlip) {
+  const double theta = 30.0 * units::pi / 180.0;
+  ASSERT_LT(std::tan(theta), 3.5 * test::kFriction);
+  const Samples s = run_incline(theta);
+  const double expected = 5.0 / 7.0 * kGravity * std::sin(theta);
+  const double measured = slope(s.time, s.speed);
+  test::record("rolling_acceleration_rel_error", test::relative_error(measured, expected));
+  EXPECT_TRUE(relatively_near(measured, expected, 2e-2));
+  double worst_slip = 0.0;
+  for (std::size_t k = 0; k < s.time.size(); ++k) {
+    worst_slip = std::max(worst_slip, std::abs(s.speed[k] - s.rim_speed[k]) / s.speed[k]);
+  }
+  test::record("rolling_worst_relative_slip", worst_slip);
+  EXPECT_LT(worst_slip, 1e-3);
+}
+
+TEST(Incline, AboveTheThresholdTheSphereSlides) {
+  const double theta = 70.0 * units::pi / 180.0;
+  ASSERT_GT(std::tan(theta), 3.5 * test::kFriction);
+  const Samples s = run_incline(theta);
+  const double mu = test::kFriction;
+  const double measured = slope(s.time, s.speed);
+  const double expected = kGravity * (std::sin(theta) - mu * std::cos(theta));
+  test::record("sliding_acceleration_rel_error", test::relative_error(measured, expected));
+  EXPECT_TRUE(relatively_near(measured, expected, 2e-2));
+  const double spin_up = slope(s.time, s.rim_speed);
+  test::record("sliding_spin_up_rel_error",
+               test::relative_error(spin_up, 2.5 * mu * kGravity * std::cos(theta)));
+  EXPECT_TRUE(relatively_near(spin_up, 2.5 * mu * kGravity * std::cos(theta), 2e-2));
+  // Both start from rest, so the slip stays the fixed fraction 1 - (5/2) mu cos / (sin - mu cos) of
+  // v.
+  const double slip = 1.0 - 2.5 * mu * std::cos(theta) / (std::sin(theta) - mu * std::cos(theta));
+  EXPECT_TRUE(relatively_near((s.speed.back() - s.rim_speed.back()) / s.speed.back(), slip, 2e-2));
+}
+
+}  // namespace
+}  // namespace powderdem
