@@ -17,3 +17,7 @@ powderdem_warnings(powderdem_engine)
 add_library(powderdem_engine_internal INTERFACE)
 target_include_directories(powderdem_engine_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(powderdem_engine_internal INTERFACE powderdem_engine)
+
+add_subdirectory(scene)  # powderdem_scene: Protobuf Scene -> SimulationConfig, validation
+add_subdirectory(io)     # powderdem_io: HDF5 snapshots, series, XDMF, checkpoints
+add_subdirectory(cli)    # the `powderdem` command

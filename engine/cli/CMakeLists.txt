@@ -1,0 +1,5 @@
+if(TARGET powderdem_scene AND TARGET powderdem_io)
+  add_executable(powderdem main.cpp)
+  target_link_libraries(powderdem PRIVATE powderdem_scene powderdem_io)
+  powderdem_warnings(powderdem)
+endif()

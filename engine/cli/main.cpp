@@ -1,0 +1,261 @@
+// powderdem: run or check a scene from the command line.
+//
+//   powderdem run SCENE.json --out RUN.h5 [--set field.path=value]... [--checkpoint CKPT.h5]
+//   powderdem run --restart CKPT.h5 --out RUN.h5 [--set ...] [--checkpoint CKPT2.h5]
+//   powderdem validate SCENE.json [--set field.path=value]...
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "powderdem/collision.hpp"
+#include "powderdem/errors.hpp"
+#include "powderdem/io/checkpoint.hpp"
+#include "powderdem/io/output_schedule.hpp"
+#include "powderdem/io/run_file.hpp"
+#include "powderdem/scene/scene.hpp"
+#include "powderdem/simulation.hpp"
+
+namespace {
+
+using namespace powderdem;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kUsage =
+    "usage:\n"
+    "  powderdem run SCENE.json --out RUN.h5 [--set field.path=value]... [--checkpoint CKPT.h5]\n"
+    "  powderdem run --restart CKPT.h5 --out RUN.h5 [--set field.path=value]... [--checkpoint CKPT.h5]\n"
+    "  powderdem validate SCENE.json [--set field.path=value]...\n"
+    "SCENE may also name a bundled scene (e.g. 'settle', 'spread-spheres').\n";
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Arguments {
+  std::string command;
+  std::string scene;
+  std::string out;
+  std::string restart;
+  std::string checkpoint;
+  std::vector<std::string> assignments;
+  bool quiet = false;
+};
+
+Arguments parse_arguments(int argc, char** argv) {
+  if (argc < 2) throw UsageError("missing command");
+  Arguments a;
+  a.command = argv[1];
+  if (a.command != "run" && a.command != "validate") throw UsageError("unknown command '" + a.command + "'");
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw UsageError(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "--out") {
+      a.out = value();
+    } else if (arg == "--set") {
+      a.assignments.push_back(value());
+    } else if (arg == "--restart") {
+      a.restart = value();
+    } else if (arg == "--checkpoint") {
+      a.checkpoint = value();
+    } else if (arg == "--quiet") {
+      a.quiet = true;
+    } else if (!arg.starts_with("--") && a.scene.empty()) {
+      a.scene = arg;
+    } else {
+      throw UsageError("unexpected argument '" + arg + "'");
+    }
+  }
+  if (a.command == "run") {
+    if (a.out.empty()) throw UsageError("run needs --out RUN.h5");
+    if (a.scene.empty() == a.restart.empty()) throw UsageError("run needs either SCENE.json or --restart CKPT.h5");
+  } else if (a.scene.empty()) {
+    throw UsageError("validate needs SCENE.json");
+  }
+  return a;
+}
+
+v1::Scene load_scene(const std::string& name_or_path) {
+  const std::filesystem::path path(name_or_path);
+  if (std::filesystem::exists(path)) return scene::load_scene_file(path);
+  return scene::load_scene_file(scene::find_bundled_scene(name_or_path));
+}
+
+void apply_assignments(v1::Scene& s, const std::vector<std::string>& assignments) {
+  for (const std::string& assignment : assignments) {
+    const auto equals = assignment.find('=');
+    if (equals == std::string::npos) throw UsageError("--set expects field.path=value, got '" + assignment + "'");
+    scene::set_scene_field_text(s, assignment.substr(0, equals), assignment.substr(equals + 1));
+  }
+}
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds)) return "?";
+  char buffer[32];
+  const long total = static_cast<long>(seconds + 0.5);
+  if (total >= 3600) {
+    std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", total / 3600, (total / 60) % 60);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%ldm%02lds", total / 60, total % 60);
+  }
+  return buffer;
+}
+
+// Particles the scene will hold, estimated from its insertions without running them.
+double estimated_particle_count(const SimulationConfig& config) {
+  double count = 0.0;
+  for (const Insertion& insertion : config.insertions) {
+    if (const auto* box = std::get_if<RandomBoxInsertion>(&insertion)) {
+      for (const auto& share : box->shares) {
+        const Population& p = config.populations[share.population];
+        const double mean_d = 0.5 * (p.diameter_min_m + p.diameter_max_m);
+        count += share.volume_fraction * box->target_volume_m3 / (units::pi / 6.0 * mean_d * mean_d * mean_d);
+      }
+    } else if (const auto* lattice = std::get_if<LatticeInsertion>(&insertion)) {
+      double sites = 1.0;
+      for (int axis = 0; axis < 3; ++axis) {
+        sites *= std::floor((lattice->region.upper_m[axis] - lattice->region.lower_m[axis]) / lattice->spacing_m);
+      }
+      count += std::min(sites, static_cast<double>(lattice->max_count));
+    } else {
+      count += static_cast<double>(std::get<ExplicitInsertion>(insertion).particles.size());
+    }
+  }
+  return count;
+}
+
+int validate(const Arguments& args) {
+  v1::Scene s = load_scene(args.scene);
+  apply_assignments(s, args.assignments);
+  const scene::ResolvedScene resolved = scene::resolve_scene(s);
+  const SimulationConfig& c = resolved.config;
+  const TimeStepEstimate dt = estimate_time_step(c);
+  const double particles = estimated_particle_count(c);
+  // Per body: state arrays (~170 B) and sphere arrays (~140 B); per sphere ~8 neighbour pairs of
+  // ~80 B (indices, periodic shift, key, history) in a dense bed.
+  constexpr double kBytesPerParticle = 170.0 + 140.0 + 8 * 80.0;
+  std::printf("scene            %s\n", s.name().c_str());
+  std::printf("valid            yes\n");
+  std::printf("Rayleigh time    %.4g s\n", dt.rayleigh_time_s);
+  std::printf("Hertz contact    %.4g s at %.3g m/s (%s)\n", dt.hertz_contact_time_s,
+              c.time_step.max_expected_speed_m_per_s, dt.limiting_contact.c_str());
+  if (c.time_step.fixed_dt_s > 0.0) {
+    std::printf("time step        %.4g s (fixed; %.3g of the Rayleigh time)\n", dt.dt_s, dt.dt_s / dt.rayleigh_time_s);
+  } else {
+    std::printf("time step        %.4g s (%.3g x min of the two)\n", dt.dt_s, c.time_step.fraction);
+  }
+  std::printf("steps to end     %.0f (end time %.4g s)\n", std::ceil(c.end_time_s / dt.dt_s), c.end_time_s);
+  std::printf("particles        ~%.0f (estimated from the insertions)\n", particles);
+  std::printf("memory           ~%.1f MiB\n", particles * kBytesPerParticle / (1024.0 * 1024.0));
+  for (const std::string& line : resolved.derivations) std::printf("derived          %s\n", line.c_str());
+  return 0;
+}
+
+class Progress {
+ public:
+  explicit Progress(bool quiet) : quiet_(quiet) {}
+
+  void report(const Simulation& sim, bool final_line) {
+    const auto now = Clock::now();
+    if (quiet_ || (!final_line && now - last_ < std::chrono::seconds(1))) return;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double rate = elapsed > 0.0 ? static_cast<double>(sim.step_index() - first_step_) / elapsed : 0.0;
+    const double remaining_steps = (sim.config().end_time_s - sim.time_s()) / sim.dt_s();
+    const Diagnostics d = sim.diagnostics();
+    std::fprintf(stderr, "\rt = %.4e / %.4e s (%5.1f%%)  %8.0f steps/s  ETA %s  %s  bodies %lld  contacts %lld   ",
+                 sim.time_s(), sim.config().end_time_s, 100.0 * sim.time_s() / sim.config().end_time_s, rate,
+                 format_duration(rate > 0.0 ? remaining_steps / rate : INFINITY).c_str(),
+                 std::string(phase_name(d.phase)).c_str(), static_cast<long long>(d.body_count),
+                 static_cast<long long>(d.contact_count));
+    if (final_line) std::fprintf(stderr, "\n");
+    last_ = now;
+  }
+  void mark_start(const Simulation& sim) {
+    start_ = Clock::now();
+    first_step_ = sim.step_index();
+  }
+
+ private:
+  bool quiet_;
+  Clock::time_point start_ = Clock::now();
+  Clock::time_point last_{};
+  std::int64_t first_step_ = 0;
+};
+
+int run(const Arguments& args) {
+  v1::Scene s;
+  std::optional<io::Checkpoint> restart;
+  if (!args.restart.empty()) {
+    restart = io::read_checkpoint(args.restart);
+    s = scene::parse_scene_json(restart->scene_json);
+  } else {
+    s = load_scene(args.scene);
+  }
+  apply_assignments(s, args.assignments);
+  const scene::ResolvedScene resolved = scene::resolve_scene(s);
+  const std::string scene_json = scene::scene_to_json(s);
+
+  Simulation sim = restart ? Simulation(resolved.config, restart->state) : Simulation(resolved.config);
+  for (const InsertionReport::Entry& e : sim.insertion_report().entries) {
+    std::fprintf(stderr, "inserted %lld particles (%s, %.4g mm^3): %s\n", static_cast<long long>(e.placed),
+                 e.kind.c_str(), e.volume_m3 * 1e9, e.outcome.c_str());
+  }
+  std::fprintf(stderr, "dt = %.4g s, %lld bodies, end time %.4g s\n", sim.dt_s(),
+               static_cast<long long>(sim.bodies().size()), sim.config().end_time_s);
+
+  io::RunFile file(args.out, scene_json);
+  io::OutputRecorder recorder(file, resolved.output);
+  recorder.start(sim);
+  Progress progress(args.quiet);
+  progress.mark_start(sim);
+  int status = 0;
+  try {
+    while (!sim.finished()) {
+      const std::int64_t to_end = static_cast<std::int64_t>(std::ceil((sim.config().end_time_s - sim.time_s()) / sim.dt_s() - 0.5));
+      sim.step(std::max<std::int64_t>(1, std::min(recorder.steps_until_due(sim), to_end)));
+      recorder.observe(sim);
+      progress.report(sim, false);
+    }
+  } catch (const SimulationFailure& failure) {
+    file.record_event(sim.time_s(), "failure", failure.what());
+    std::fprintf(stderr, "\nrun failed: %s\n", failure.what());
+    status = 3;
+  }
+  recorder.finish(sim);
+  progress.report(sim, true);
+  if (!args.checkpoint.empty()) {
+    io::write_checkpoint(args.checkpoint, scene_json, sim.save_state());
+    std::fprintf(stderr, "checkpoint written to %s at t = %.6g s\n", args.checkpoint.c_str(), sim.time_s());
+  }
+  const Diagnostics d = sim.diagnostics();
+  std::fprintf(stderr, "wrote %s: %lld snapshots; %lld bodies left, %lld removed past x_end, %lld escaped\n",
+               args.out.c_str(), static_cast<long long>(file.snapshot_count()), static_cast<long long>(d.body_count),
+               static_cast<long long>(d.removed_past_end), static_cast<long long>(d.removed_outside));
+  return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Arguments args = parse_arguments(argc, argv);
+    return args.command == "run" ? run(args) : validate(args);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "powderdem: %s\n%s", e.what(), kUsage);
+    return 2;
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "powderdem: invalid scene: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "powderdem: %s\n", e.what());
+    return 1;
+  }
+}
