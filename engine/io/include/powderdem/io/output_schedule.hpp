@@ -1,0 +1,68 @@
+#pragma once
+// Decides when a run writes snapshots and series rows. Output is due at the step nearest each
+// multiple of its interval (simulated time within half a step of it), counted from start() or
+// from the last cadence change. A driver loop:
+//
+//   recorder.start(sim);
+//   while (!sim.finished()) {
+//     sim.step(std::min(recorder.steps_until_due(sim), steps_left));
+//     recorder.observe(sim);
+//   }
+//   recorder.finish(sim);
+
+#include <cstdint>
+
+#include "powderdem/config.hpp"
+#include "powderdem/io/run_file.hpp"
+#include "powderdem/simulation.hpp"
+
+namespace powderdem::io {
+
+class OutputRecorder {
+ public:
+  // Intervals must be > 0 (infinity: only start and finish write); otherwise
+  // std::invalid_argument. `file` must outlive the recorder.
+  OutputRecorder(RunFile& file, OutputSettings settings);
+
+  // Snapshot, series row and a "phase" event with the current phase, at the current time.
+  void start(const Simulation& sim);
+  // After stepping: writes whatever has come due, and a "phase" event (text: the new phase's
+  // name) when the phase changed since the last call. A driver that steps past several due times
+  // gets one output for them, of the current state.
+  void observe(const Simulation& sim);
+  // Steps from now until the next snapshot or series row is due; >= 1.
+  std::int64_t steps_until_due(const Simulation& sim) const;
+  // An interval that changes restarts its count at the last observed time; an unchanged one
+  // keeps its schedule.
+  void set_settings(OutputSettings settings);
+  // A final snapshot and series row unless this step already has them, then a flush.
+  void finish(const Simulation& sim);
+
+ private:
+  // Output due at anchor + k interval for k = 1, 2, ...
+  struct Cadence {
+    double interval_s = 0.0;
+    double anchor_s = 0.0;
+    std::int64_t count = 1;
+    std::int64_t last_step = -1;  // step of the last output written
+
+    double next_s() const;
+    bool due(const Simulation& sim) const;
+    std::int64_t steps_until_due(const Simulation& sim) const;
+    void restart(double time_s);
+    void written(const Simulation& sim);
+  };
+
+  void note_phase(const Simulation& sim);
+  void write_snapshot(const Simulation& sim);
+  void write_series(const Simulation& sim);
+
+  RunFile& file_;
+  Cadence snapshots_;
+  Cadence series_;
+  bool started_ = false;
+  Phase phase_ = Phase::kRun;
+  double last_time_s_ = 0.0;
+};
+
+}  // namespace powderdem::io

@@ -1,0 +1,40 @@
+#pragma once
+// The output of one run: a single HDF5 file holding particle snapshots, a scalar time series and
+// an event log, plus an XDMF sidecar so ParaView reads the snapshots as a time series of points.
+// The file is flushed after every write, so a reader (or a crash) finds it complete up to the
+// last call that returned. Layout and units: docs/output.md.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string_view>
+
+#include "powderdem/simulation.hpp"
+
+namespace powderdem::io {
+
+// Failures (disk full, unwritable directory) throw std::runtime_error naming the file. A RunFile
+// has no locking of its own: use each from one thread at a time.
+class RunFile {
+ public:
+  // Creates or truncates `h5_path` and removes a stale sidecar of an earlier run of that name.
+  RunFile(const std::filesystem::path& h5_path, std::string_view scene_json);
+  ~RunFile();
+  RunFile(RunFile&&) noexcept;
+  RunFile& operator=(RunFile&&) noexcept;
+
+  void write_snapshot(const Simulation& sim);
+  void append_series(const Diagnostics& d);
+  // `kind` classifies ("phase", "parameters", "failure", ...); `text` says what happened.
+  void record_event(double time_s, std::string_view kind, std::string_view text);
+  void flush();
+
+  const std::filesystem::path& path() const;
+  std::int64_t snapshot_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace powderdem::io

@@ -1,0 +1,99 @@
+#include "xdmf.hpp"
+
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace powderdem::io {
+
+namespace {
+
+std::string escape_xml(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+void write_data_item(std::ostream& xml, const std::string& h5_file_name,
+                     const std::string& dataset, std::int64_t rows, int components,
+                     Number number) {
+  xml << "          <DataItem Format=\"HDF\" Dimensions=\"" << rows;
+  if (components > 1) xml << ' ' << components;
+  switch (number) {
+    case Number::kFloat64: xml << "\" NumberType=\"Float\" Precision=\"8\">"; break;
+    case Number::kInt32: xml << "\" NumberType=\"Int\" Precision=\"4\">"; break;
+    case Number::kInt64: xml << "\" NumberType=\"Int\" Precision=\"8\">"; break;
+  }
+  xml << escape_xml(h5_file_name) << ':' << dataset << "</DataItem>\n";
+}
+
+void write_field_item(std::ostream& xml, const std::string& h5_file_name, const XdmfGrid& grid,
+                      const SnapshotField& field) {
+  write_data_item(xml, h5_file_name, grid.group + '/' + std::string(field.name), grid.body_count,
+                  field.components, field.number);
+}
+
+void write_grid(std::ostream& xml, const XdmfGrid& grid, const std::string& h5_file_name) {
+  xml << "      <Grid Name=\"" << grid.group.substr(grid.group.rfind('/') + 1)
+      << "\" GridType=\"Uniform\">\n"
+      << "        <Time Value=\"" << grid.time_s << "\"/>\n"
+      << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << grid.body_count
+      << "\" NodesPerElement=\"1\">\n";
+  write_data_item(xml, h5_file_name, polyvertex_dataset(grid.body_count), grid.body_count, 1,
+                  Number::kInt32);
+  xml << "        </Topology>\n"
+      << "        <Geometry GeometryType=\"XYZ\">\n";
+  write_field_item(xml, h5_file_name, grid, snapshot_field::position);
+  xml << "        </Geometry>\n";
+  for (const SnapshotField& field : snapshot_field::all) {
+    if (field.name == snapshot_field::position.name) continue;
+    xml << "        <Attribute Name=\"" << field.name << "\" AttributeType=\""
+        << (field.components == 3 ? "Vector" : "Scalar") << "\" Center=\"Node\">\n";
+    write_field_item(xml, h5_file_name, grid, field);
+    xml << "        </Attribute>\n";
+  }
+  xml << "      </Grid>\n";
+}
+
+}  // namespace
+
+std::string polyvertex_dataset(std::int64_t body_count) {
+  return "/xdmf/polyvertex_" + std::to_string(body_count);
+}
+
+void write_xdmf(const std::filesystem::path& xdmf_path, const std::string& h5_file_name,
+                const std::vector<XdmfGrid>& grids) {
+  std::ostringstream xml;
+  xml.precision(std::numeric_limits<double>::max_digits10);
+  xml << "<?xml version=\"1.0\" ?>\n"
+      << "<Xdmf Version=\"3.0\">\n"
+      << "  <Domain>\n"
+      << "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const XdmfGrid& grid : grids) {
+    if (grid.body_count > 0) write_grid(xml, grid, h5_file_name);
+  }
+  xml << "    </Grid>\n"
+      << "  </Domain>\n"
+      << "</Xdmf>\n";
+
+  std::filesystem::path temporary = xdmf_path;
+  temporary += ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << xml.str();
+    out.close();
+    if (!out) throw std::runtime_error("cannot write the XDMF sidecar " + temporary.string());
+  }
+  std::filesystem::rename(temporary, xdmf_path);
+}
+
+}  // namespace powderdem::io

@@ -1,0 +1,54 @@
+#pragma once
+// What a snapshot holds, shared by the HDF5 writer and the XDMF sidecar that describes it, so the
+// two cannot drift apart.
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace powderdem::io {
+
+enum class Number { kFloat64, kInt32, kInt64 };
+
+// One per-body dataset of a snapshot: N values, or N x 3 when `components` is 3.
+struct SnapshotField {
+  std::string_view name;
+  std::string_view unit;
+  int components;
+  Number number;
+};
+
+namespace snapshot_field {
+inline constexpr SnapshotField position{"position", "m", 3, Number::kFloat64};
+inline constexpr SnapshotField velocity{"velocity", "m/s", 3, Number::kFloat64};
+inline constexpr SnapshotField angular_velocity{"angular_velocity", "rad/s", 3, Number::kFloat64};
+inline constexpr SnapshotField radius{"radius", "m", 1, Number::kFloat64};
+inline constexpr SnapshotField temperature{"temperature", "K", 1, Number::kFloat64};
+inline constexpr SnapshotField population{"population", "1", 1, Number::kInt32};
+inline constexpr SnapshotField id{"id", "1", 1, Number::kInt64};
+inline constexpr std::array all{position, velocity, angular_velocity, radius, temperature,
+                                population, id};
+}  // namespace snapshot_field
+
+// The XDMF 3 reader (ParaView's default) makes no cells for a Polyvertex topology without
+// connectivity, so points would not render; the run file therefore holds 0, 1, ..., n - 1 here,
+// once for each body count n that a snapshot has had.
+std::string polyvertex_dataset(std::int64_t body_count);
+
+struct XdmfGrid {
+  std::string group;  // HDF5 path of the snapshot group, "/snapshots/000000"
+  double time_s;
+  std::int64_t body_count;
+};
+
+// Writes the temporal collection of `grids` to `xdmf_path`, referencing the datasets in the file
+// `h5_file_name` (relative to the sidecar's directory). Snapshots without bodies are left out:
+// readers fail on empty arrays. Replaces the sidecar atomically, so a viewer reloading it never
+// sees half a file.
+void write_xdmf(const std::filesystem::path& xdmf_path, const std::string& h5_file_name,
+                const std::vector<XdmfGrid>& grids);
+
+}  // namespace powderdem::io
