@@ -87,8 +87,9 @@ Record run(const Case& c, const Vector3& meet, double skin_m) {
                          b.mass_kg[1] * b.velocity_m_per_s.col(1));
     r.a_y.push_back(b.position_m(1, 0));
     const StateArchive state = simulation.save_state();
-    const std::vector<double>& springs = state.reals.at("pair.spring_n");
-    r.spring.push_back(springs.size() >= 3 ? Vector3(springs[0], springs[1], springs[2])
+    // Per pair: spring x, y, z, then the JKR contact radius.
+    const std::vector<double>& history = state.reals.at("pair.history");
+    r.spring.push_back(history.size() >= 4 ? Vector3(history[0], history[1], history[2])
                                            : Vector3::Zero());
   }
   return r;

@@ -83,11 +83,14 @@ TEST(Restart, ContinuingFromSavedStateIsBitIdentical) {
   EXPECT_GT(uninterrupted.diagnostics().neighbor_rebuilds, rebuilds_at_checkpoint);
   EXPECT_GT(uninterrupted.diagnostics().contact_count, 16);
   StateArchive forgetful = checkpoint;
-  std::vector<double>& springs = forgetful.reals.at("pair.spring_n");
-  const auto loaded =
-      std::count_if(springs.begin(), springs.end(), [](double s) { return s != 0.0; });
+  // Per pair: spring x, y, z, then the JKR contact radius.
+  std::vector<double>& history = forgetful.reals.at("pair.history");
+  std::int64_t loaded = 0;
+  for (std::size_t k = 0; k < history.size(); k += 4) {
+    loaded += (history[k] != 0.0) + (history[k + 1] != 0.0) + (history[k + 2] != 0.0);
+    std::fill(history.begin() + k, history.begin() + k + 3, 0.0);
+  }
   EXPECT_GT(loaded, 30);
-  std::fill(springs.begin(), springs.end(), 0.0);
   Simulation without_springs(config, forgetful);
   without_springs.step(kAfter);
   EXPECT_FALSE(identical_bodies(without_springs.bodies(), uninterrupted.bodies()));

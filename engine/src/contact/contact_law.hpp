@@ -32,6 +32,7 @@ struct ContactHistory {
   // Set while touching, under every law: the lists carry only such histories through a rebuild.
   // For JKR it is also the hysteresis: a contact made at touch lives on until -xi_t.
   bool in_contact = false;
+  double contact_radius_m = 0.0;  // of the last evaluation: the JKR solver's starting guess
 };
 
 struct ContactResult {
@@ -68,13 +69,16 @@ struct ContactLaw {
 
     if (adhesive) {
       const double gamma = p.surface_energy_j_per_m2;
-      if (!history.in_contact ? g.overlap_m < 0.0
-                              : g.overlap_m < -jkr_break_separation(r, gamma, modulus)) {
+      // Under tension only: the break separation costs a cube root.
+      if (g.overlap_m < 0.0 &&
+          (!history.in_contact || g.overlap_m < -jkr_break_separation(r, gamma, modulus))) {
         history = ContactHistory{};
         return false;
       }
       history.in_contact = true;
-      contact_radius = jkr_contact_radius(g.overlap_m, r, jkr_adhesion_scale(gamma, modulus));
+      contact_radius = jkr_contact_radius(g.overlap_m, r, jkr_adhesion_scale(gamma, modulus),
+                                          history.contact_radius_m);
+      history.contact_radius_m = contact_radius;
       // Viscous term A_n dF_el/dxi dxi/dt, with the JKR contact stiffness 2 E* a.
       const double repulsive = jkr_elastic_force(contact_radius, r, modulus) +
                                2.0 * p.dissipation_s * modulus * contact_radius * overlap_rate;

@@ -17,22 +17,23 @@ inline double jkr_adhesion_scale(double surface_energy_j_per_m2, double effectiv
 }
 
 // Solves xi = a^2/R* - sqrt(4 pi a gamma / E*) for a on the stable branch   (paper, JKR overlap)
-// Newton on x = sqrt(a), f(x) = x^4/R* - c x - xi, started right of the root: f is convex there,
-// so the iterates fall monotonically onto it.
-inline double jkr_contact_radius(double overlap_m, double effective_radius_m, double adhesion_scale) {
+// Newton on x = sqrt(a), f(x) = x^4/R* - c x - xi. Right of f's minimum f is increasing and
+// convex, so from any start there every Newton step lands right of the root and the iterates then
+// fall monotonically onto it. `guess_m`, the contact radius of the previous step, usually leaves
+// one or two iterations; 0 starts from a bound that is always right of the root.
+inline double jkr_contact_radius(double overlap_m, double effective_radius_m, double adhesion_scale,
+                                 double guess_m = 0.0) {
   const double c = adhesion_scale;
   const double r = effective_radius_m;
-  double x = std::sqrt(std::sqrt(r * std::abs(overlap_m))) + std::cbrt(c * r);
+  double x = guess_m > 0.0 ? std::sqrt(guess_m) : 0.0;
+  // f's minimum is at x^3 = c R*/4; keep clear of its zero slope.
+  if (!(x * x * x > 0.2525 * c * r)) x = std::sqrt(std::sqrt(r * std::abs(overlap_m))) + std::cbrt(c * r);
   for (int iteration = 0; iteration < 50; ++iteration) {
     const double x3 = x * x * x;
-    const double f = x3 * x / r - c * x - overlap_m;
-    const double slope = 4.0 * x3 / r - c;
-    const double next = x - f / slope;
-    if (!(next < x) || x - next <= 1e-13 * x) {
-      x = std::min(x, next);
-      break;
-    }
-    x = next;
+    const double step = (x3 * x / r - c * x - overlap_m) / (4.0 * x3 / r - c);
+    x -= step;
+    // Convergence is quadratic: after a step below 1e-8 x the error is at round-off.
+    if (std::abs(step) <= 1e-8 * x) break;
   }
   return x * x;
 }

@@ -63,6 +63,40 @@ std::vector<double> flatten(const Matrix& m) {
   return std::vector<double>(m.data(), m.data() + m.size());
 }
 
+// A contact list's keys and histories as two flat archive arrays.
+void save_contacts(StateArchive& archive, const std::string& list, const std::vector<ContactKey>& keys,
+                   const std::vector<ContactHistory>& history) {
+  std::vector<std::int64_t>& identity = archive.integers[list + ".key_state"];
+  std::vector<double>& state = archive.reals[list + ".history"];
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    identity.insert(identity.end(), {static_cast<std::int64_t>(keys[k].first), static_cast<std::int64_t>(keys[k].second),
+                                     history[k].in_contact ? 1 : 0});
+    const Vector3& spring = history[k].spring_n;
+    state.insert(state.end(), {spring.x(), spring.y(), spring.z(), history[k].contact_radius_m});
+  }
+}
+
+void load_contacts(const StateArchive& archive, const std::string& list, std::vector<ContactKey>& keys,
+                   std::vector<ContactHistory>& history) {
+  const auto identity = archive.integers.find(list + ".key_state");
+  const auto state = archive.reals.find(list + ".history");
+  if (identity == archive.integers.end() || state == archive.reals.end() ||
+      state->second.size() / 4 != identity->second.size() / 3) {
+    throw ConfigError("checkpoint", "missing or inconsistent contact list '" + list + "'");
+  }
+  const std::size_t count = identity->second.size() / 3;
+  keys.resize(count);
+  history.resize(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::int64_t* id = &identity->second[3 * k];
+    const double* h = &state->second[4 * k];
+    keys[k] = {static_cast<std::uint64_t>(id[0]), static_cast<std::uint64_t>(id[1])};
+    history[k].in_contact = id[2] != 0;
+    history[k].spring_n = Vector3(h[0], h[1], h[2]);
+    history[k].contact_radius_m = h[3];
+  }
+}
+
 }  // namespace
 
 struct Simulation::Impl {
@@ -90,6 +124,7 @@ struct Simulation::Impl {
   std::vector<ContactHistory> wall_history;
   Eigen::Matrix3Xd reference_position_m;  // sphere positions at the last rebuild
   double reference_blade_x_m = 0.0;
+  bool lists_stale = true;
 
   double time_s = 0.0;
   std::int64_t step = 0;
@@ -237,28 +272,28 @@ struct Simulation::Impl {
     }
   }
 
-  void remove_escaped() {
-    std::vector<char> leaving(bodies.size(), 0);
-    bool any = false;
-    for (Eigen::Index i = 0; i < bodies.size(); ++i) {
-      const Vector3 x = bodies.position_m.col(i);
-      if (x.x() > config.domain.removal_x_m) {
-        leaving[i] = 1;
-        ++removed_past_end;
-        any = true;
-        continue;
-      }
-      for (int axis = 0; axis < 3; ++axis) {
-        if (box.periodic(axis)) continue;
-        if (x[axis] < config.domain.lower_m[axis] || x[axis] > config.domain.upper_m[axis]) {
-          leaving[i] = 1;
-          ++removed_outside;
-          any = true;
-          break;
-        }
+  bool escaped(Eigen::Index body, bool& past_end) const {
+    const Vector3 x = bodies.position_m.col(body);
+    past_end = x.x() > config.domain.removal_x_m;
+    if (past_end) return true;
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!box.periodic(axis) && (x[axis] < config.domain.lower_m[axis] || x[axis] > config.domain.upper_m[axis])) {
+        return true;
       }
     }
-    if (any) remove_bodies(leaving);
+    return false;
+  }
+
+  void remove_escaped() {
+    std::vector<char> leaving;  // allocated only on the rare step that loses a body
+    for (Eigen::Index i = 0; i < bodies.size(); ++i) {
+      bool past_end = false;
+      if (!escaped(i, past_end)) continue;
+      if (leaving.empty()) leaving.assign(bodies.size(), 0);
+      leaving[i] = 1;
+      ++(past_end ? removed_past_end : removed_outside);
+    }
+    if (!leaving.empty()) remove_bodies(leaving);
   }
 
   void remove_bodies(const std::vector<char>& leaving) {
@@ -305,14 +340,18 @@ struct Simulation::Impl {
     spheres.radius_m = Eigen::Map<Eigen::VectorXd>(sphere_radius.data(), static_cast<Eigen::Index>(sphere_radius.size()));
     resize_sphere_work();
     // Sphere indices changed: the lists must be rebuilt before the next force evaluation.
-    reference_position_m.resize(3, 0);
+    lists_stale = true;
   }
 
   // ---------------------------------------------------------------- contact lists
 
   bool needs_rebuild() const {
-    if (reference_position_m.cols() != spheres.size()) return true;
-    const double moved = std::sqrt((spheres.position_m - reference_position_m).colwise().squaredNorm().maxCoeff());
+    if (lists_stale) return true;
+    double moved_squared = 0.0;
+    for (Eigen::Index s = 0; s < spheres.size(); ++s) {
+      moved_squared = std::max(moved_squared, (spheres.position_m.col(s) - reference_position_m.col(s)).squaredNorm());
+    }
+    const double moved = std::sqrt(moved_squared);
     const double blade_moved = std::abs(blade_x_m - reference_blade_x_m);
     return 2.0 * moved >= skin_m || moved + blade_moved >= skin_m;
   }
@@ -363,6 +402,7 @@ struct Simulation::Impl {
     }
     reference_position_m = spheres.position_m;
     reference_blade_x_m = blade_x_m;
+    lists_stale = false;
     ++rebuilds;
   }
 
@@ -524,13 +564,11 @@ struct Simulation::Impl {
     a.reals["body.temperature_k"] = flatten(bodies.temperature_k);
     a.reals["sphere.radius_m"] = flatten(spheres.radius_m);
     a.reals["reference_position_m"] = flatten(reference_position_m);
-    std::vector<double> shifts, springs, wall_springs;
+    std::vector<double> shifts;
     for (const Vector3& v : pairs.shift_m) shifts.insert(shifts.end(), v.data(), v.data() + 3);
-    for (const ContactHistory& h : pair_history) springs.insert(springs.end(), h.spring_n.data(), h.spring_n.data() + 3);
-    for (const ContactHistory& h : wall_history) wall_springs.insert(wall_springs.end(), h.spring_n.data(), h.spring_n.data() + 3);
     a.reals["pair.shift_m"] = shifts;
-    a.reals["pair.spring_n"] = springs;
-    a.reals["wall.spring_n"] = wall_springs;
+    save_contacts(a, "pair", pair_keys, pair_history);
+    save_contacts(a, "wall", wall_keys, wall_history);
     a.reals["scalars"] = {time_s, blade_x_m, reference_blade_x_m, max_overlap_ratio};
 
     a.integers["body.id"] = {bodies.id.begin(), bodies.id.end()};
@@ -543,18 +581,8 @@ struct Simulation::Impl {
     a.integers["pair.b"] = {pairs.b.begin(), pairs.b.end()};
     a.integers["wall.sphere"] = {wall_sphere.begin(), wall_sphere.end()};
     a.integers["wall.index"] = {wall_index.begin(), wall_index.end()};
-    auto pack = [](const std::vector<ContactKey>& keys, const std::vector<ContactHistory>& history) {
-      std::vector<std::int64_t> out;
-      for (std::size_t k = 0; k < keys.size(); ++k) {
-        out.push_back(static_cast<std::int64_t>(keys[k].first));
-        out.push_back(static_cast<std::int64_t>(keys[k].second));
-        out.push_back(history[k].in_contact ? 1 : 0);
-      }
-      return out;
-    };
-    a.integers["pair.key_state"] = pack(pair_keys, pair_history);
-    a.integers["wall.key_state"] = pack(wall_keys, wall_history);
-    a.integers["scalars"] = {step, next_id, removed_past_end, removed_outside, rebuilds, contact_count, max_overlap_body};
+    a.integers["scalars"] = {step,          next_id,          removed_past_end,        removed_outside,
+                             rebuilds,      contact_count,    max_overlap_body,        lists_stale ? 1 : 0};
     return a;
   }
 
@@ -605,21 +633,8 @@ struct Simulation::Impl {
     pairs.shift_m.clear();
     const auto& shifts = reals("pair.shift_m");
     for (std::size_t k = 0; k + 2 < shifts.size(); k += 3) pairs.shift_m.emplace_back(shifts[k], shifts[k + 1], shifts[k + 2]);
-    auto unpack = [&](const std::string& key_name, const std::string& spring_name, std::vector<ContactKey>& keys,
-                      std::vector<ContactHistory>& history) {
-      const auto& packed = integers(key_name);
-      const auto& spring = reals(spring_name);
-      const std::size_t count = packed.size() / 3;
-      keys.resize(count);
-      history.resize(count);
-      for (std::size_t k = 0; k < count; ++k) {
-        keys[k] = {static_cast<std::uint64_t>(packed[3 * k]), static_cast<std::uint64_t>(packed[3 * k + 1])};
-        history[k].in_contact = packed[3 * k + 2] != 0;
-        history[k].spring_n = Vector3(spring[3 * k], spring[3 * k + 1], spring[3 * k + 2]);
-      }
-    };
-    unpack("pair.key_state", "pair.spring_n", pair_keys, pair_history);
-    unpack("wall.key_state", "wall.spring_n", wall_keys, wall_history);
+    load_contacts(a, "pair", pair_keys, pair_history);
+    load_contacts(a, "wall", wall_keys, wall_history);
     wall_sphere = ints("wall.sphere");
     wall_index = ints("wall.index");
 
@@ -636,6 +651,7 @@ struct Simulation::Impl {
     rebuilds = s.at(4);
     contact_count = s.at(5);
     max_overlap_body = s.at(6);
+    lists_stale = s.at(7) != 0;
     gather();
   }
 };
@@ -728,7 +744,7 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
   next.insertions = current.insertions;  // already carried out
   impl_->config = std::move(next);
   impl_->derive_parameters();
-  impl_->reference_position_m.resize(3, 0);  // walls or reach may have moved: rebuild next step
+  impl_->lists_stale = true;  // walls or reach may have moved: rebuild next step
 }
 
 StateArchive Simulation::save_state() const { return impl_->save(); }

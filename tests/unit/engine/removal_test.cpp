@@ -36,5 +36,22 @@ TEST(Removal, CountsBodiesPastTheEndAndEscapeesButKeepsPeriodicCrossers) {
     EXPECT_EQ(simulation.spheres().owner[s], s);
 }
 
+// A run whose last body has left keeps stepping (a spreading run can empty its bed).
+TEST(Removal, SteppingGoesOnAfterTheLastBodyLeaves) {
+  test::SceneBuilder scene;
+  scene.box(Vector3::Constant(-0.5e-3), Vector3::Constant(0.5e-3), false, true);
+  scene.config().domain.removal_x_m = 0.2e-3;
+  scene.sphere(Vector3(0.19e-3, 0.0, 0.0), Vector3(1.0, 0.0, 0.0));
+  scene.sphere(Vector3(0.15e-3, 0.1e-3, 0.0), Vector3(1.0, 0.0, 0.0));
+  Simulation simulation(scene.build());
+  simulation.step(20000);
+
+  const Diagnostics d = simulation.diagnostics();
+  EXPECT_EQ(d.removed_past_end, 2);
+  EXPECT_EQ(d.body_count, 0);
+  EXPECT_EQ(d.contact_count, 0);
+  EXPECT_EQ(simulation.step_index(), 20000);
+}
+
 }  // namespace
 }  // namespace powderdem
