@@ -1,0 +1,318 @@
+"""Plain Python views of the replies: dataclasses with strings for enums and numpy arrays for
+packed repeated fields, so callers never touch protobuf unless they want to."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any, Iterable, NamedTuple, Optional, Sequence, Union
+
+import numpy as np
+
+from powderdem._proto import scene_pb2, service_pb2
+
+Vector = Sequence[float]
+
+
+def _copy_fields(cls: type, message: Any, **given: Any) -> Any:
+    """Build dataclass ``cls`` from the message fields of the same names; ``given`` wins."""
+    values = {
+        f.name: getattr(message, f.name) for f in dataclasses.fields(cls) if f.name not in given
+    }
+    return cls(**values, **given)
+
+
+class _FromMessage:
+    """Dataclasses whose fields are the message's fields of the same names."""
+
+    @classmethod
+    def from_proto(cls, message: Any) -> Any:
+        return _copy_fields(cls, message)
+
+
+def _enum_suffix(enum: Any, value: int, prefix: str) -> str:
+    try:
+        return enum.Name(value).removeprefix(prefix)
+    except ValueError:
+        return str(value)
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """A run's state; ``state`` is ``"CREATING"`` (inserting particles or loading a checkpoint),
+    ``"IDLE"``, ``"STEPPING"``, ``"PAUSED"``, ``"FINISHED"`` or ``"FAILED"``."""
+
+    run_id: str
+    scene_name: str
+    state: str
+    time_s: float
+    step: int
+    dt_s: float
+    end_time_s: float
+    phase: str
+    body_count: int
+    failure: str
+    output_file: str
+    steps_per_second: float
+
+    @classmethod
+    def from_proto(cls, message: service_pb2.RunInfo) -> "RunInfo":
+        return _copy_fields(
+            cls, message, state=_enum_suffix(service_pb2.RunState, message.state, "RUN_STATE_")
+        )
+
+    @property
+    def progress(self) -> float:
+        """Fraction of the scene's end time reached, for progress displays."""
+        return self.time_s / self.end_time_s if self.end_time_s > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class Diagnostics(_FromMessage):
+    """Scalar health and state figures of a run at one moment."""
+
+    time_s: float
+    step: int
+    phase: str
+    body_count: int
+    kinetic_energy_j: float
+    contact_count: int
+    max_overlap_ratio: float
+    max_speed_m_per_s: float
+    mean_temperature_k: float
+    blade_front_x_m: float
+    removed_past_end: int
+    removed_outside: int
+    neighbor_rebuilds: int
+
+
+@dataclass(frozen=True)
+class TemperatureGrid(_FromMessage):
+    """An x-z binning grid; a range left at (0, 0) spans the run's domain."""
+
+    nx: int
+    nz: int
+    x_min_m: float = 0.0
+    x_max_m: float = 0.0
+    z_min_m: float = 0.0
+    z_max_m: float = 0.0
+
+    def to_proto(self) -> service_pb2.TemperatureGridSpec:
+        return service_pb2.TemperatureGridSpec(**dataclasses.asdict(self))
+
+
+GridLike = Union[TemperatureGrid, tuple, dict]
+
+
+def as_grid(grid: GridLike) -> TemperatureGrid:
+    """Accept ``TemperatureGrid``, ``(nx, nz)``, ``(nx, nz, x_min, x_max, z_min, z_max)`` or a
+    dict."""
+    if isinstance(grid, TemperatureGrid):
+        return grid
+    if isinstance(grid, dict):
+        return TemperatureGrid(**grid)
+    return TemperatureGrid(*grid)
+
+
+@dataclass(frozen=True)
+class StreamSettings:
+    """How often a run publishes each topic, in simulated seconds; 0 means off."""
+
+    run_id: str = ""
+    temperature_interval_s: float = 0.0
+    diagnostics_interval_s: float = 0.0
+    temperature_grid: Optional[TemperatureGrid] = None
+
+    @classmethod
+    def from_proto(cls, message: service_pb2.StreamSettings) -> "StreamSettings":
+        grid = (
+            TemperatureGrid.from_proto(message.temperature_grid)
+            if message.HasField("temperature_grid")
+            else None
+        )
+        return _copy_fields(cls, message, temperature_grid=grid)
+
+    def to_proto(self) -> service_pb2.StreamSettings:
+        message = service_pb2.StreamSettings(
+            run_id=self.run_id,
+            temperature_interval_s=self.temperature_interval_s,
+            diagnostics_interval_s=self.diagnostics_interval_s,
+        )
+        if self.temperature_grid is not None:
+            message.temperature_grid.CopyFrom(as_grid(self.temperature_grid).to_proto())
+        return message
+
+
+def as_stream_settings(settings: Union[StreamSettings, dict]) -> StreamSettings:
+    return settings if isinstance(settings, StreamSettings) else StreamSettings(**settings)
+
+
+#: Query field names, as accepted by :class:`ParticleSelection` and the CLI's ``--fields``.
+PARTICLE_FIELDS = (
+    "id",
+    "position",
+    "velocity",
+    "angular_velocity",
+    "radius",
+    "temperature",
+    "population",
+)
+_DEFAULT_FIELDS = ("id", "position")
+
+
+def _field_enum(name: str) -> int:
+    if name not in PARTICLE_FIELDS:
+        raise ValueError(
+            f"unknown particle field {name!r}; choose from {', '.join(PARTICLE_FIELDS)}"
+        )
+    return service_pb2.ParticleField.Value(f"PARTICLE_FIELD_{name.upper()}")
+
+
+def _vector(values: Vector) -> scene_pb2.Vector3:
+    x, y, z = (float(v) for v in values)
+    return scene_pb2.Vector3(x=x, y=y, z=z)
+
+
+@dataclass(frozen=True)
+class ParticleSelection:
+    """Which particles a Query returns: a region ``((x0, y0, z0), (x1, y1, z1))`` and/or ids,
+    with the fields named (empty: id and position) and at most ``max_count`` (0: server limit)."""
+
+    fields: Sequence[str] = ()
+    region: Optional[tuple[Vector, Vector]] = None
+    ids: Sequence[int] = ()
+    max_count: int = 0
+
+    @property
+    def requested(self) -> tuple[str, ...]:
+        return tuple(self.fields) or _DEFAULT_FIELDS
+
+    def to_proto(self) -> service_pb2.ParticleSelection:
+        message = service_pb2.ParticleSelection(
+            ids=[int(i) for i in self.ids],
+            fields=[_field_enum(name) for name in self.fields],
+            max_count=self.max_count,
+        )
+        if self.region is not None:
+            lower, upper = self.region
+            message.region.lower_m.CopyFrom(_vector(lower))
+            message.region.upper_m.CopyFrom(_vector(upper))
+        return message
+
+
+SelectionLike = Union[bool, ParticleSelection, dict, Iterable[str]]
+
+
+def as_selection(particles: SelectionLike) -> ParticleSelection:
+    """Accept ``True`` (ids and positions of all), a field-name list, a dict or a selection."""
+    if particles is True:
+        return ParticleSelection()
+    if isinstance(particles, ParticleSelection):
+        return particles
+    if isinstance(particles, dict):
+        return ParticleSelection(**particles)
+    if isinstance(particles, str):
+        return ParticleSelection(fields=tuple(particles.split(",")))
+    return ParticleSelection(fields=tuple(particles))
+
+
+@dataclass(frozen=True)
+class Particles:
+    """Per-particle arrays in one consistent order; a field not requested is ``None``.
+    Vectors are ``(N, 3)``. ``matched`` counts the bodies the selection matched, more than
+    ``count`` when ``max_count`` cut the answer short."""
+
+    count: int
+    matched: int = 0
+    id: Optional[np.ndarray] = None
+    position: Optional[np.ndarray] = None
+    velocity: Optional[np.ndarray] = None
+    angular_velocity: Optional[np.ndarray] = None
+    radius: Optional[np.ndarray] = None
+    temperature: Optional[np.ndarray] = None
+    population: Optional[np.ndarray] = None
+
+    # Reply field, dtype and whether the field holds x y z triples, per selection field name.
+    _LAYOUT = {
+        "id": ("id", np.int64, False),
+        "position": ("position_m", np.float64, True),
+        "velocity": ("velocity_m_per_s", np.float64, True),
+        "angular_velocity": ("angular_velocity_rad_per_s", np.float64, True),
+        "radius": ("radius_m", np.float64, False),
+        "temperature": ("temperature_k", np.float64, False),
+        "population": ("population", np.int32, False),
+    }
+
+    @classmethod
+    def from_proto(cls, message: service_pb2.ParticleData, requested: Sequence[str]) -> "Particles":
+        arrays = {}
+        for name in requested:
+            source, dtype, triples = cls._LAYOUT[name]
+            values = np.asarray(getattr(message, source), dtype=dtype)
+            arrays[name] = values.reshape(-1, 3) if triples else values
+        return cls(count=message.count, matched=message.matched, **arrays)
+
+
+class TemperatureField(NamedTuple):
+    """The binned x-z temperature field; unpacks as ``mean, counts, grid``."""
+
+    mean_temperature_k: np.ndarray  # (nz, nx); NaN where a bin is empty
+    count: np.ndarray  # (nz, nx) bodies per bin
+    grid: TemperatureGrid
+
+    @classmethod
+    def from_proto(cls, message: service_pb2.TemperatureField) -> "TemperatureField":
+        grid = TemperatureGrid.from_proto(message.grid)
+        shape = (grid.nz, grid.nx)
+        mean = np.asarray(message.mean_temperature_k, dtype=np.float64).reshape(shape)
+        counts = np.asarray(message.count, dtype=np.int64).reshape(shape)
+        return cls(mean, counts, grid)
+
+
+@dataclass(frozen=True)
+class QueryResult:
+    """A Query's answer; parts that were not asked for are ``None``."""
+
+    run: RunInfo
+    diagnostics: Optional[Diagnostics]
+    particles: Optional[Particles]
+    temperature: Optional[TemperatureField]
+
+
+@dataclass(frozen=True)
+class StepResult:
+    run: RunInfo
+    target_reached: bool
+
+
+@dataclass(frozen=True)
+class SetParameterResult:
+    run: RunInfo
+    applied_at_time_s: float
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """A run's current scene (every change applied) and the values of the paths asked for."""
+
+    scene: scene_pb2.Scene
+    values: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class CheckpointInfo(_FromMessage):
+    path: str  # relative to the server's data directory; pass it to Client.restore
+    time_s: float
+    step: int
+
+
+@dataclass(frozen=True)
+class VersionInfo:
+    server_version: str
+    protocol_version: tuple[int, int]
+
+
+@dataclass(frozen=True)
+class PingResult:
+    server_time_s: float  # the server's clock, seconds since the Unix epoch
+    round_trip_s: float  # measured by this client
