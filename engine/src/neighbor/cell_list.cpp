@@ -43,6 +43,8 @@ void CellList::find_pairs(const PairQuery& q, SpherePairs& out) {
   for (int cz = 0; cz < dims_[2]; ++cz) {
     for (int cy = 0; cy < dims_[1]; ++cy) {
       for (int cx = 0; cx < dims_[0]; ++cx) {
+        const int here = flat({cx, cy, cz});
+        if (cell_start_[here] == cell_start_[here + 1]) continue;  // most of a spreading box is air
         // The distinct cells around this one: on a periodic axis of fewer than three cells,
         // several offsets land on the same cell.
         int count = 0;
@@ -66,7 +68,6 @@ void CellList::find_pairs(const PairQuery& q, SpherePairs& out) {
         std::sort(neighbours.begin(), neighbours.begin() + count);
         count = static_cast<int>(std::unique(neighbours.begin(), neighbours.begin() + count) - neighbours.begin());
 
-        const int here = flat({cx, cy, cz});
         for (int s = cell_start_[here]; s < cell_start_[here + 1]; ++s) {
           const int i = sorted_[s];
           const Vector3 xi = q.position_m.col(i);
