@@ -1,1 +1,48 @@
-# placeholder
+# powderdem_server: the server as a library (in-process Server for tests and benchmarks), and
+# powderdemd around it. Layers: protocol (envelope, status, validation), transport (sockets and
+# their threads), session (runs and their workers), handlers (one function per command).
+add_library(powderdem_server
+  connection_file.cpp
+  logging.cpp
+  server.cpp
+  server_config.cpp
+  handlers/dispatch.cpp
+  handlers/lifecycle_handlers.cpp
+  handlers/run_handlers.cpp
+  handlers/scene_changes.cpp
+  handlers/server_handlers.cpp
+  protocol/envelope.cpp
+  protocol/status.cpp
+  protocol/validation.cpp
+  session/conversions.cpp
+  session/particle_selection.cpp
+  session/run_registry.cpp
+  session/run_session.cpp
+  session/run_worker.cpp
+  session/step_target.cpp
+  session/stream.cpp
+  session/temperature_grid.cpp
+  transport/curve_auth.cpp
+  transport/frames.cpp
+  transport/publisher.cpp
+  transport/router_loop.cpp
+  transport/service_thread.cpp
+)
+target_include_directories(powderdem_server
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The public header needs nothing but the standard library.
+target_link_libraries(powderdem_server
+  PRIVATE powderdem_proto powderdem_scene powderdem_engine powderdem_io cppzmq Threads::Threads)
+target_compile_definitions(powderdem_server PRIVATE POWDERDEM_VERSION="${PROJECT_VERSION}")
+powderdem_warnings(powderdem_server)
+
+# The server's internal headers, for its unit tests.
+add_library(powderdem_server_internal INTERFACE)
+target_include_directories(powderdem_server_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(powderdem_server_internal INTERFACE
+  powderdem_server powderdem_proto powderdem_scene powderdem_engine cppzmq)
+
+add_executable(powderdemd main.cpp)
+target_link_libraries(powderdemd PRIVATE powderdem_server_internal)
+powderdem_warnings(powderdemd)

@@ -1,0 +1,93 @@
+// Commands that create and delete runs, answered on the router thread as far as they can be
+// without touching a Simulation; the new run's worker sends the final reply.
+#include <cmath>
+#include <filesystem>
+
+#include "handlers/handlers.hpp"
+#include "handlers/scene_changes.hpp"
+#include "powderdem/errors.hpp"
+#include "protocol/status.hpp"
+#include "protocol/validation.hpp"
+
+namespace powderdem::server {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path bundled_scene_path(const RouterServices& services, const std::string& name) {
+  const std::string field = "create_run.bundled_scene";
+  require_identifier(name, field);
+  if (services.config.scene_dir.empty()) {
+    try {
+      return scene::find_bundled_scene(name);
+    } catch (const ConfigError& e) {
+      throw_status(v1::STATUS_CODE_NOT_FOUND, field, e.what());
+    }
+  }
+  const fs::path path = services.config.scene_dir / (name + ".json");
+  if (!fs::is_regular_file(path)) {
+    throw_status(v1::STATUS_CODE_NOT_FOUND, field,
+                 "no bundled scene '" + name + "' in " + services.config.scene_dir.string());
+  }
+  return path;
+}
+
+v1::Scene source_scene(const RouterServices& services, v1::CreateRunRequest& create) {
+  switch (create.source_case()) {
+    case v1::CreateRunRequest::kScene: return std::move(*create.mutable_scene());
+    case v1::CreateRunRequest::kBundledScene:
+      try {
+        return scene::load_scene_file(bundled_scene_path(services, create.bundled_scene()));
+      } catch (const ConfigError& e) {
+        throw_invalid("create_run.bundled_scene", e.what());
+      }
+    case v1::CreateRunRequest::SOURCE_NOT_SET: break;
+  }
+  throw_invalid("create_run.source", "give scene or bundled_scene");
+}
+
+}  // namespace
+
+HandlerResult handle_create_run(RouterServices& services, const RequestContext& context,
+                                v1::Request& request) {
+  v1::CreateRunRequest& create = *request.mutable_create_run();
+  services.registry.check_new_run(create.run_id(), "create_run.run_id");
+  v1::Scene scene = source_scene(services, create);
+  apply_assignments(scene, create.overrides(), "create_run.overrides", false);
+  scene::ResolvedScene resolved = resolve_checked(scene, "scene.");
+  // Refused before insertion, which for a large scene takes long; checked again after it.
+  const double estimate = estimated_particle_count(resolved.config);
+  if (estimate > static_cast<double>(services.config.max_particles)) {
+    throw_status(v1::STATUS_CODE_RESOURCE_EXHAUSTED, "scene.insertions",
+                 "the scene would insert about " + std::to_string(std::llround(estimate)) +
+                     " particles, over the server's limit of " +
+                     std::to_string(services.config.max_particles) + " (--max-particles)");
+  }
+  services.registry.launch({create.run_id(), SceneSource{std::move(scene), std::move(resolved)},
+                            create.stream(), "create_run.stream", context});
+  return std::nullopt;
+}
+
+HandlerResult handle_restore(RouterServices& services, const RequestContext& context,
+                             v1::Request& request) {
+  const v1::RestoreRequest& restore = request.restore();
+  const std::string field = "restore.checkpoint_path";
+  const fs::path path = resolve_inside(services.data_dir, restore.checkpoint_path(), field);
+  if (!fs::is_regular_file(path)) {
+    throw_status(v1::STATUS_CODE_NOT_FOUND, field,
+                 "no checkpoint at '" + restore.checkpoint_path() + "'");
+  }
+  services.registry.check_new_run(restore.run_id(), "restore.run_id");
+  services.registry.launch(
+      {restore.run_id(), CheckpointSource{path}, restore.stream(), "restore.stream", context});
+  return std::nullopt;
+}
+
+HandlerResult handle_delete_run(RouterServices& services, const RequestContext& context,
+                                v1::Request&) {
+  services.registry.remove(context.run_id, "delete_run.run_id", context);
+  return std::nullopt;
+}
+
+}  // namespace powderdem::server

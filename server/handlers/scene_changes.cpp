@@ -1,0 +1,87 @@
+#include "handlers/scene_changes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "powderdem/errors.hpp"
+#include "protocol/status.hpp"
+#include "protocol/validation.hpp"
+
+namespace powderdem::server {
+
+void apply_assignments(v1::Scene& scene, const Assignments& assignments, std::string_view field,
+                       bool runtime_only) {
+  for (int i = 0; i < assignments.size(); ++i) {
+    const v1::ParameterAssignment& assignment = assignments[i];
+    const std::string at = std::string(field) + "[" + std::to_string(i) + "]";
+    if (assignment.path().empty()) throw_invalid(at + ".path", "required");
+    if (runtime_only && !scene::is_runtime_parameter(assignment.path())) {
+      throw_invalid(at + ".path",
+                    "'" + assignment.path() +
+                        "' cannot change during a run (runtime parameters: materials' "
+                        "properties, blade motion and temperatures, time step, output, "
+                        "guards, gravity, end time, softening)");
+    }
+    const scene::FieldValue value = to_field_value(assignment.value(), at + ".value");
+    try {
+      scene::set_scene_field(scene, assignment.path(), value);
+    } catch (const ConfigError& e) {
+      throw_invalid(at + ".path", e.what());
+    }
+  }
+}
+
+scene::ResolvedScene resolve_checked(const v1::Scene& scene, std::string_view prefix) {
+  try {
+    return scene::resolve_scene(scene);
+  } catch (const ConfigError& e) {
+    throw_invalid(std::string(prefix) + e.field_path(), e.what());
+  }
+}
+
+std::string describe_assignments(const Assignments& assignments) {
+  std::ostringstream out;
+  out.precision(17);
+  for (int i = 0; i < assignments.size(); ++i) {
+    const v1::ParameterValue& value = assignments[i].value();
+    out << (i > 0 ? "; " : "") << assignments[i].path() << " = ";
+    switch (value.kind_case()) {
+      case v1::ParameterValue::kNumber: out << value.number(); break;
+      case v1::ParameterValue::kInteger: out << value.integer(); break;
+      case v1::ParameterValue::kFlag: out << (value.flag() ? "true" : "false"); break;
+      case v1::ParameterValue::kText: out << '"' << value.text() << '"'; break;
+      case v1::ParameterValue::KIND_NOT_SET: break;
+    }
+  }
+  return out.str();
+}
+
+double estimated_particle_count(const SimulationConfig& config) {
+  // Mean of d^3 for d uniform in [a, b].
+  auto mean_cube = [](double a, double b) {
+    return b > a ? (std::pow(b, 4) - std::pow(a, 4)) / (4.0 * (b - a)) : a * a * a;
+  };
+  double count = 0.0;
+  for (const Insertion& insertion : config.insertions) {
+    if (const auto* box = std::get_if<RandomBoxInsertion>(&insertion)) {
+      for (const auto& share : box->shares) {
+        const Population& p = config.populations[static_cast<std::size_t>(share.population)];
+        const double volume = units::pi / 6.0 * mean_cube(p.diameter_min_m, p.diameter_max_m);
+        count += share.volume_fraction * box->target_volume_m3 / volume;
+      }
+    } else if (const auto* lattice = std::get_if<LatticeInsertion>(&insertion)) {
+      double sites = 1.0;
+      for (int axis = 0; axis < 3; ++axis) {
+        sites *= std::floor((lattice->region.upper_m[axis] - lattice->region.lower_m[axis]) /
+                            lattice->spacing_m);
+      }
+      count += std::min(sites, static_cast<double>(lattice->max_count));
+    } else {
+      count += static_cast<double>(std::get<ExplicitInsertion>(insertion).particles.size());
+    }
+  }
+  return count;
+}
+
+}  // namespace powderdem::server

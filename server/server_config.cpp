@@ -1,0 +1,150 @@
+#include "powderdem/server/server_config.hpp"
+
+#include <arpa/inet.h>
+
+#include <charconv>
+#include <limits>
+
+namespace powderdem::server {
+
+const char* const kUsage =
+    "usage:\n"
+    "  powderdemd --data-dir DIR [--bind ENDPOINT] [--pub ENDPOINT] [--max-runs N]\n"
+    "             [--max-particles N] [--max-message-bytes SIZE] [--allow-shutdown]\n"
+    "             [--curve-secret-key FILE --curve-public-key FILE --curve-allowed-clients FILE]\n"
+    "             [--log-level debug|info|warn|error] [--scene-dir DIR]\n"
+    "  powderdemd keygen OUT_PREFIX     writes OUT_PREFIX.public and OUT_PREFIX.secret (Z85)\n"
+    "defaults: --bind tcp://127.0.0.1:5555 --pub tcp://127.0.0.1:5556 --max-runs 4\n"
+    "          --max-particles 200000 --max-message-bytes 64MiB; port '*' picks a free port.\n"
+    "The endpoints actually bound are written to DIR/connection.json. Binding beyond loopback\n"
+    "needs the three --curve-* files. docs/protocol.md describes the protocol.\n";
+
+std::string_view log_level_name(LogLevel level) {
+  switch (level) {
+    case LogLevel::kDebug: return "debug";
+    case LogLevel::kInfo: return "info";
+    case LogLevel::kWarn: return "warn";
+    case LogLevel::kError: return "error";
+  }
+  return "info";
+}
+
+namespace {
+
+LogLevel parse_log_level(std::string_view text) {
+  for (const LogLevel level :
+       {LogLevel::kDebug, LogLevel::kInfo, LogLevel::kWarn, LogLevel::kError}) {
+    if (text == log_level_name(level)) return level;
+  }
+  throw UsageError("--log-level takes debug, info, warn or error, not '" + std::string(text) + "'");
+}
+
+std::int64_t parse_positive(std::string_view option, std::string_view text) {
+  std::int64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || value <= 0) {
+    throw UsageError(std::string(option) + " takes a positive integer, not '" + std::string(text) +
+                     "'");
+  }
+  return value;
+}
+
+}  // namespace
+
+std::size_t parse_byte_size(std::string_view text) {
+  std::uint64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  const std::string_view suffix(end, static_cast<std::size_t>(text.data() + text.size() - end));
+  int shift = -1;
+  if (suffix.empty() || suffix == "B") shift = 0;
+  if (suffix == "KiB" || suffix == "K") shift = 10;
+  if (suffix == "MiB" || suffix == "M") shift = 20;
+  if (suffix == "GiB" || suffix == "G") shift = 30;
+  if (error != std::errc() || end == text.data() || shift < 0 || value == 0 ||
+      value > (std::numeric_limits<std::uint64_t>::max() >> 31)) {
+    throw UsageError(
+        "a size is a positive number of bytes with an optional KiB, MiB or GiB, not '" +
+        std::string(text) + "'");
+  }
+  return static_cast<std::size_t>(value << shift);
+}
+
+ServerConfig parse_server_arguments(std::span<const std::string_view> args) {
+  ServerConfig config;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string_view option = args[i];
+    auto value = [&]() -> std::string_view {
+      if (i + 1 >= args.size()) throw UsageError(std::string(option) + " needs a value");
+      return args[++i];
+    };
+    if (option == "--bind") {
+      config.bind_endpoint = value();
+    } else if (option == "--pub") {
+      config.pub_endpoint = value();
+    } else if (option == "--data-dir") {
+      config.data_dir = value();
+    } else if (option == "--max-runs") {
+      config.max_runs = static_cast<std::size_t>(parse_positive(option, value()));
+    } else if (option == "--max-particles") {
+      config.max_particles = parse_positive(option, value());
+    } else if (option == "--max-message-bytes") {
+      config.max_message_bytes = parse_byte_size(value());
+    } else if (option == "--allow-shutdown") {
+      config.allow_shutdown = true;
+    } else if (option == "--curve-secret-key") {
+      config.curve_secret_key_file = value();
+    } else if (option == "--curve-public-key") {
+      config.curve_public_key_file = value();
+    } else if (option == "--curve-allowed-clients") {
+      config.curve_allowed_clients_file = value();
+    } else if (option == "--log-level") {
+      config.log_level = parse_log_level(value());
+    } else if (option == "--scene-dir") {
+      config.scene_dir = value();
+    } else {
+      throw UsageError("unexpected argument '" + std::string(option) + "'");
+    }
+  }
+  return config;
+}
+
+void validate_server_config(const ServerConfig& config) {
+  if (config.data_dir.empty()) throw UsageError("--data-dir DIR is required");
+  const int curve_files = !config.curve_secret_key_file.empty() +
+                          !config.curve_public_key_file.empty() +
+                          !config.curve_allowed_clients_file.empty();
+  if (curve_files != 0 && curve_files != 3) {
+    throw UsageError(
+        "CURVE needs all of --curve-secret-key, --curve-public-key and --curve-allowed-clients");
+  }
+  if (config.curve_enabled()) return;
+  for (const std::string& endpoint : {config.bind_endpoint, config.pub_endpoint}) {
+    if (!is_loopback_endpoint(endpoint)) {
+      throw UsageError("refusing to bind " + endpoint +
+                       " without CURVE: it is reachable beyond this machine, and anyone who can "
+                       "connect could drive runs and write into the data directory. Bind "
+                       "127.0.0.1, or give --curve-secret-key, --curve-public-key and "
+                       "--curve-allowed-clients (keys from `powderdemd keygen`)");
+    }
+  }
+}
+
+bool is_loopback_endpoint(std::string_view endpoint) {
+  if (endpoint.starts_with("ipc://") || endpoint.starts_with("inproc://")) return true;
+  constexpr std::string_view kTcp = "tcp://";
+  if (!endpoint.starts_with(kTcp)) return false;
+  const std::string_view address = endpoint.substr(kTcp.size());
+  const auto colon = address.rfind(':');
+  if (colon == std::string_view::npos) return false;
+  std::string host(address.substr(0, colon));
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  if (host == "localhost" || host == "lo") return true;
+  in_addr v4{};
+  if (inet_pton(AF_INET, host.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  in6_addr v6{};
+  return inet_pton(AF_INET6, host.c_str(), &v6) == 1 && IN6_IS_ADDR_LOOPBACK(&v6);
+}
+
+}  // namespace powderdem::server

@@ -1,0 +1,98 @@
+#pragma once
+// A run worker's inbox: requests posted by the router thread, and at most one stop order. The
+// worker takes everything waiting in one go, between steps, and closes the box when it retires,
+// so that no request can slip in unanswered.
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "powderdem/v1/service.pb.h"
+#include "protocol/envelope.hpp"
+
+namespace powderdem::server {
+
+struct Letter {
+  RequestContext context;
+  v1::Request request;
+};
+
+inline constexpr const char* kShutdownReason = "the server is shutting down";
+
+struct StopOrder {
+  std::string reason;                     // told to a Step still waiting for its target
+  std::optional<RequestContext> request;  // the DeleteRun to answer once stopped
+};
+
+struct MailboxContents {
+  std::vector<Letter> letters;
+  std::optional<StopOrder> stop;
+};
+
+class Mailbox {
+ public:
+  // False (the letter is dropped) once the box is closed.
+  bool post(Letter letter) {
+    {
+      const std::lock_guard lock(mutex_);
+      if (closed_) return false;
+      letters_.push_back(std::move(letter));
+    }
+    wake_.notify_one();
+    return true;
+  }
+
+  // The first order wins; later ones only repeat it.
+  void order_stop(StopOrder order) {
+    {
+      const std::lock_guard lock(mutex_);
+      if (!stop_) stop_ = std::move(order);
+    }
+    wake_.notify_one();
+  }
+
+  // Everything waiting, after blocking until something is there or `until` passes (nullopt:
+  // no limit; a time in the past: do not block).
+  MailboxContents take(std::optional<std::chrono::steady_clock::time_point> until) {
+    std::unique_lock lock(mutex_);
+    auto ready = [&] { return !letters_.empty() || stop_.has_value(); };
+    if (until) {
+      wake_.wait_until(lock, *until, ready);
+    } else {
+      wake_.wait(lock, ready);
+    }
+    MailboxContents contents{
+        {std::make_move_iterator(letters_.begin()), std::make_move_iterator(letters_.end())},
+        stop_};
+    letters_.clear();
+    return contents;
+  }
+
+  // Refuses every later letter; returns those still waiting.
+  std::vector<Letter> close() {
+    const std::lock_guard lock(mutex_);
+    closed_ = true;
+    std::vector<Letter> left{std::make_move_iterator(letters_.begin()),
+                             std::make_move_iterator(letters_.end())};
+    letters_.clear();
+    return left;
+  }
+
+  bool closed() const {
+    const std::lock_guard lock(mutex_);
+    return closed_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Letter> letters_;
+  std::optional<StopOrder> stop_;
+  bool closed_ = false;
+};
+
+}  // namespace powderdem::server

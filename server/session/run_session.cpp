@@ -1,0 +1,440 @@
+#include "session/run_session.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "logging.hpp"
+#include "powderdem/errors.hpp"
+#include "powderdem/io/checkpoint.hpp"
+#include "protocol/status.hpp"
+#include "protocol/validation.hpp"
+#include "session/conversions.hpp"
+#include "session/temperature_grid.hpp"
+#include "transport/endpoints.hpp"
+#include "transport/frames.hpp"
+
+namespace powderdem::server {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// Queries wait for the current chunk, so it is kept this short in wall time.
+constexpr double kChunkBudgetS = 5e-3;
+constexpr std::int64_t kMaxChunkSteps = 1 << 20;
+constexpr int kStreamHighWaterMark = 10'000;
+
+// powderdem_io documents HDF5 as not thread-safe, and every run writes from its own thread, so
+// all calls into powderdem_io take this lock.
+std::mutex& io_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+template <class F>
+decltype(auto) with_io(F&& f) {
+  const std::lock_guard lock(io_mutex());
+  return f();
+}
+
+std::string format_time(double time_s) {
+  std::ostringstream out;
+  out << time_s << " s";
+  return out.str();
+}
+
+}  // namespace
+
+RunSession::RunSession(RunEnvironment& environment, std::string run_id, RunStatus& status)
+    : environment_(environment),
+      run_id_(std::move(run_id)),
+      status_(status),
+      run_dir_(environment.data_dir / "runs" / run_id_),
+      replies_(environment.context, zmq::socket_type::push),
+      frames_(environment.context, zmq::socket_type::push),
+      stream_frames_(run_id_) {
+  // Replies are never dropped; stream frames are, past the high-water mark, as PUB would.
+  replies_.set(zmq::sockopt::sndhwm, 0);
+  replies_.set(zmq::sockopt::linger, 1000);
+  replies_.connect(kRepliesEndpoint);
+  frames_.set(zmq::sockopt::sndhwm, kStreamHighWaterMark);
+  frames_.set(zmq::sockopt::linger, 0);
+  frames_.connect(kPublisherEndpoint);
+}
+
+RunSession::~RunSession() = default;
+
+void RunSession::open(RunLaunch& launch) {
+  SimulationConfig config;
+  OutputSettings output;
+  std::string created;
+  if (auto* source = std::get_if<SceneSource>(&launch.source)) {
+    scene_ = std::move(source->scene);
+    config = std::move(source->resolved.config);
+    output = source->resolved.output;
+    stream_settings_ =
+        resolve_stream_settings(launch.stream, run_id_, config.domain, launch.stream_field);
+    sim_.emplace(std::move(config));
+    created = "scene " + scene_.name();
+  } else {
+    const fs::path& path = std::get<CheckpointSource>(launch.source).path;
+    const std::string where = relative_to(environment_.data_dir, path);
+    try {
+      io::Checkpoint checkpoint = with_io([&] { return io::read_checkpoint(path); });
+      scene_ = scene::parse_scene_json(checkpoint.scene_json);
+      scene::ResolvedScene resolved = scene::resolve_scene(scene_);
+      output = resolved.output;
+      stream_settings_ = resolve_stream_settings(launch.stream, run_id_, resolved.config.domain,
+                                                 launch.stream_field);
+      sim_.emplace(std::move(resolved.config), checkpoint.state);
+    } catch (const RequestError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      // Unreadable, not a checkpoint, or a scene or state this build cannot continue.
+      throw_invalid("restore.checkpoint_path", "cannot restore " + where + ": " + e.what());
+    }
+    created = "restored from " + where + " (scene " + scene_.name() + ")";
+  }
+  const std::int64_t bodies = sim_->bodies().size();
+  if (bodies > environment_.max_particles) {
+    const bool from_scene = std::holds_alternative<SceneSource>(launch.source);
+    throw_status(v1::STATUS_CODE_RESOURCE_EXHAUSTED,
+                 from_scene ? "scene.insertions" : "restore.checkpoint_path",
+                 "the run holds " + std::to_string(bodies) +
+                     " particles, over the server's limit of " +
+                     std::to_string(environment_.max_particles) + " (--max-particles)");
+  }
+  start_output(output, created + ", " + std::to_string(bodies) + " bodies");
+  v1::Reply reply;
+  *reply.mutable_run() = info();
+  this->reply(launch.request, std::move(reply));
+}
+
+void RunSession::start_output(const OutputSettings& output, const std::string& created) {
+  fs::create_directories(run_dir_);
+  try {
+    with_io([&] {
+      run_file_ = std::make_unique<io::RunFile>(run_dir_ / "run.h5", scene::scene_to_json(scene_));
+      recorder_ = std::make_unique<io::OutputRecorder>(*run_file_, output);
+      recorder_->start(*sim_);
+    });
+  } catch (...) {
+    recorder_.reset();
+    run_file_.reset();
+    std::error_code ignored;
+    fs::remove_all(run_dir_, ignored);
+    throw;
+  }
+  phase_ = sim_->phase();
+  state_ = sim_->finished() ? v1::RUN_STATE_FINISHED : v1::RUN_STATE_IDLE;
+  stream_schedule_.configure(stream_settings_, sim_->time_s());
+  environment_.logger.info("run " + run_id_ + " created: " + created);
+  announce("created", created);
+}
+
+void RunSession::close(const std::string& reason) {
+  answer_waiter(false, v1::STATUS_CODE_FAILED_PRECONDITION, reason);
+  if (recorder_) {
+    try {
+      with_io([&] { recorder_->finish(*sim_); });
+    } catch (const std::exception& e) {
+      environment_.logger.error("run " + run_id_ +
+                                ": finishing the output file failed: " + e.what());
+    }
+  }
+  environment_.logger.info("run " + run_id_ + " stopped: " + reason);
+}
+
+void RunSession::answer_delete(const RequestContext& request) {
+  v1::Reply reply;
+  reply.mutable_delete_run()->set_run_id(run_id_);
+  this->reply(request, std::move(reply));
+}
+
+std::optional<Clock::time_point> RunSession::deadline() const {
+  return waiter_ ? waiter_->deadline : std::nullopt;
+}
+
+void RunSession::advance() {
+  const std::int64_t steps = std::min(
+      {chunk_steps_, target_->steps_left(*sim_), steps_until_time(*sim_, sim_->config().end_time_s),
+       recorder_->steps_until_due(*sim_), stream_schedule_.steps_until_due(*sim_)});
+  const auto begin = Clock::now();
+  try {
+    sim_->step(steps);
+  } catch (const std::exception& e) {
+    // SimulationFailure, or anything else the engine threw: either way this run cannot go on.
+    fail(e.what());
+    return;
+  }
+  const double seconds = std::chrono::duration<double>(Clock::now() - begin).count();
+  measure_rate(steps, seconds);
+  if (seconds > 0.0) {
+    const double per_step = seconds / static_cast<double>(steps);
+    chunk_steps_ =
+        std::clamp<std::int64_t>(std::llround(kChunkBudgetS / per_step), 1, kMaxChunkSteps);
+  }
+  try {
+    with_io([&] { recorder_->observe(*sim_); });
+  } catch (const std::exception& e) {
+    fail(std::string("writing the output file failed: ") + e.what());
+    return;
+  }
+  note_phase();
+  publish_stream();
+  settle_state();
+  update_status();
+}
+
+void RunSession::check_deadline() {
+  if (!waiter_ || !waiter_->deadline || Clock::now() < *waiter_->deadline) return;
+  std::ostringstream message;
+  // A waiting Step always has its target: both end together.
+  message << "the deadline passed before " << target_->describe()
+          << "; the run goes on (now at step " << sim_->step_index()
+          << ", t = " << format_time(sim_->time_s()) << ")";
+  answer_waiter(false, v1::STATUS_CODE_DEADLINE_EXCEEDED, message.str());
+}
+
+void RunSession::reply(const RequestContext& context, v1::Reply reply) {
+  // A client that hears back and then lists the runs must see at least this state.
+  update_status();
+  send_reply_frames(replies_, context.envelope, finish_reply(context, reply, environment_.logger));
+}
+
+v1::RunInfo RunSession::info() const {
+  v1::RunInfo info;
+  info.set_run_id(run_id_);
+  info.set_scene_name(scene_.name());
+  info.set_state(state_);
+  info.set_failure(failure_);
+  info.set_output_file(relative_to(environment_.data_dir, run_dir_ / "run.h5"));
+  info.set_steps_per_second(steps_per_second_);
+  if (sim_) {
+    info.set_time_s(sim_->time_s());
+    info.set_step(sim_->step_index());
+    info.set_dt_s(sim_->dt_s());
+    info.set_end_time_s(sim_->config().end_time_s);
+    info.set_phase(std::string(phase_name(sim_->phase())));
+    info.set_body_count(sim_->bodies().size());
+  }
+  return info;
+}
+
+std::optional<v1::Reply> RunSession::start_stepping(StepTarget target, bool wait, double deadline_s,
+                                                    const RequestContext& context) {
+  switch (state_) {
+    case v1::RUN_STATE_FAILED:
+      throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "",
+                   "the run failed and cannot step: " + failure_);
+    case v1::RUN_STATE_FINISHED:
+      throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "",
+                   "the run reached its end time; raise end_time_s with SetParameter to go on");
+    case v1::RUN_STATE_STEPPING:
+      throw_status(
+          v1::STATUS_CODE_FAILED_PRECONDITION, "",
+          "the run is already stepping towards " + target_->describe() + "; Pause it or wait");
+    case v1::RUN_STATE_PAUSED:
+      throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "",
+                   "the run is paused on its way to " + target_->describe() + "; Resume continues");
+    default: break;
+  }
+  if (target.reached(*sim_)) {
+    if (!wait) {
+      v1::Reply reply;
+      *reply.mutable_run() = info();
+      return reply;
+    }
+    return step_reply(true);
+  }
+  state_ = v1::RUN_STATE_STEPPING;
+  target_ = std::move(target);
+  update_status();
+  if (wait) {
+    std::optional<Clock::time_point> deadline;
+    if (deadline_s > 0.0) {
+      deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(deadline_s));
+    }
+    waiter_ = Waiter{context, deadline};
+    return std::nullopt;
+  }
+  v1::Reply reply;
+  *reply.mutable_run() = info();
+  return reply;
+}
+
+v1::RunInfo RunSession::pause() {
+  if (state_ != v1::RUN_STATE_STEPPING && state_ != v1::RUN_STATE_PAUSED) {
+    throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "",
+                 "only a stepping run can pause; this one is " + v1::RunState_Name(state_));
+  }
+  state_ = v1::RUN_STATE_PAUSED;
+  return info();
+}
+
+v1::RunInfo RunSession::resume() {
+  if (state_ != v1::RUN_STATE_STEPPING && state_ != v1::RUN_STATE_PAUSED) {
+    throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "",
+                 "only a paused run can resume; this one is " + v1::RunState_Name(state_));
+  }
+  state_ = v1::RUN_STATE_STEPPING;
+  return info();
+}
+
+double RunSession::apply_parameters(v1::Scene updated, const scene::ResolvedScene& resolved,
+                                    const std::string& change) {
+  if (state_ == v1::RUN_STATE_FAILED) {
+    throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "",
+                 "the run failed; its parameters can no longer change");
+  }
+  sim_->update_parameters(resolved.config);
+  with_io([&] { recorder_->set_settings(resolved.output); });
+  scene_ = std::move(updated);
+  environment_.logger.info("run " + run_id_ + " parameters at t = " + format_time(sim_->time_s()) +
+                           ": " + change);
+  announce("parameter", change);
+  note_phase();
+  settle_state();
+  return sim_->time_s();
+}
+
+v1::CheckpointReply RunSession::checkpoint(const std::string& name) {
+  if (state_ == v1::RUN_STATE_FAILED) {
+    throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "",
+                 "the run failed; its state is not worth continuing from");
+  }
+  const std::string file = name.empty() ? "step-" + std::to_string(sim_->step_index()) : name;
+  if (!name.empty()) require_identifier(name, "checkpoint.name");
+  const fs::path path = run_dir_ / "checkpoints" / (file + ".h5");
+  fs::create_directories(path.parent_path());
+  with_io([&] { io::write_checkpoint(path, scene::scene_to_json(scene_), sim_->save_state()); });
+  v1::CheckpointReply reply;
+  reply.set_path(relative_to(environment_.data_dir, path));
+  reply.set_time_s(sim_->time_s());
+  reply.set_step(sim_->step_index());
+  announce("checkpoint", reply.path());
+  return reply;
+}
+
+v1::StreamSettings RunSession::configure_stream(const v1::StreamSettings& requested,
+                                                std::string_view field_path) {
+  stream_settings_ = resolve_stream_settings(requested, run_id_, sim_->config().domain, field_path);
+  stream_schedule_.configure(stream_settings_, sim_->time_s());
+  return stream_settings_;
+}
+
+void RunSession::settle_state() {
+  if (state_ == v1::RUN_STATE_FAILED) return;
+  if (sim_->finished()) {
+    if (state_ == v1::RUN_STATE_FINISHED) return;
+    const bool reached = target_ && target_->reached(*sim_);
+    state_ = v1::RUN_STATE_FINISHED;
+    target_.reset();
+    try {
+      with_io([&] { recorder_->finish(*sim_); });
+    } catch (const std::exception& e) {
+      fail(std::string("writing the output file failed: ") + e.what());
+      return;
+    }
+    announce("finished", "reached the end time " + format_time(sim_->config().end_time_s) +
+                             " at step " + std::to_string(sim_->step_index()));
+    answer_waiter(reached, v1::STATUS_CODE_OK, "");
+    return;
+  }
+  if (state_ == v1::RUN_STATE_FINISHED) state_ = v1::RUN_STATE_IDLE;  // the end time was raised
+  if (state_ == v1::RUN_STATE_STEPPING && target_->reached(*sim_)) {
+    state_ = v1::RUN_STATE_IDLE;
+    target_.reset();
+    answer_waiter(true, v1::STATUS_CODE_OK, "");
+  }
+}
+
+void RunSession::fail(const std::string& diagnostic) {
+  state_ = v1::RUN_STATE_FAILED;
+  failure_ = diagnostic;
+  target_.reset();
+  environment_.logger.warn("run " + run_id_ + " failed: " + diagnostic);
+  announce("failure", diagnostic);
+  try {
+    // The last state shows what went wrong.
+    with_io([&] { recorder_->finish(*sim_); });
+  } catch (const std::exception& e) {
+    environment_.logger.error("run " + run_id_ + ": writing the failed state failed: " + e.what());
+  }
+  answer_waiter(false, v1::STATUS_CODE_OK, "");
+  update_status();
+}
+
+void RunSession::answer_waiter(bool target_reached, v1::StatusCode code,
+                               const std::string& message) {
+  if (!waiter_) return;
+  v1::Reply reply = step_reply(target_reached);
+  reply.set_status(code);
+  if (code != v1::STATUS_CODE_OK) reply.mutable_error()->set_message(message);
+  const RequestContext context = std::move(waiter_->context);
+  waiter_.reset();
+  this->reply(context, std::move(reply));
+}
+
+v1::Reply RunSession::step_reply(bool target_reached) const {
+  v1::Reply reply;
+  reply.set_status(v1::STATUS_CODE_OK);
+  *reply.mutable_step()->mutable_run() = info();
+  reply.mutable_step()->set_target_reached(target_reached);
+  return reply;
+}
+
+void RunSession::publish_stream() {
+  if (stream_schedule_.due(Topic::kTemperature, *sim_)) {
+    const v1::TemperatureGridSpec& grid = stream_settings_.temperature_grid();
+    publish(stream_frames_.temperature(*sim_, grid, bin_temperature(sim_->bodies(), grid)));
+    stream_schedule_.published(Topic::kTemperature, *sim_);
+  }
+  if (stream_schedule_.due(Topic::kDiagnostics, *sim_)) {
+    publish(stream_frames_.diagnostics(*sim_, to_proto(sim_->diagnostics())));
+    stream_schedule_.published(Topic::kDiagnostics, *sim_);
+  }
+}
+
+void RunSession::note_phase() {
+  if (sim_->phase() == phase_) return;
+  phase_ = sim_->phase();
+  // The recorder logs phases in the file itself; the stream hears of them here.
+  publish(stream_frames_.event(sim_->time_s(), sim_->step_index(), "phase", phase_name(phase_)));
+}
+
+void RunSession::announce(std::string_view kind, const std::string& text) {
+  try {
+    with_io([&] { run_file_->record_event(sim_->time_s(), kind, text); });
+  } catch (const std::exception& e) {
+    environment_.logger.error("run " + run_id_ + ": recording event " + std::string(kind) +
+                              " failed: " + e.what());
+  }
+  publish(stream_frames_.event(sim_->time_s(), sim_->step_index(), kind, text));
+}
+
+void RunSession::publish(StreamMessage message) {
+  if (!send_stream_message(frames_, std::move(message))) {
+    environment_.logger.debug("run " + run_id_ + ": stream frame dropped (publisher queue full)");
+  }
+}
+
+void RunSession::update_status() {
+  status_.set(info());
+}
+
+void RunSession::measure_rate(std::int64_t steps, double seconds) {
+  rate_steps_ += steps;
+  rate_seconds_ += seconds;
+  // A quarter of a second of stepping per figure: recent, yet not one chunk's noise.
+  if (rate_seconds_ >= 0.25 || steps_per_second_ == 0.0) {
+    if (rate_seconds_ > 0.0) steps_per_second_ = static_cast<double>(rate_steps_) / rate_seconds_;
+    rate_steps_ = 0;
+    rate_seconds_ = 0.0;
+  }
+}
+
+}  // namespace powderdem::server

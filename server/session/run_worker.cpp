@@ -1,0 +1,85 @@
+#include "session/run_worker.hpp"
+
+#include "handlers/run_handlers.hpp"
+#include "logging.hpp"
+#include "protocol/status.hpp"
+
+namespace powderdem::server {
+
+namespace {
+
+// Requests that reached the mailbox of a run that will not act on them.
+void refuse(RunSession& session, const std::vector<Letter>& letters, const std::string& why) {
+  for (const Letter& letter : letters) {
+    session.reply(letter.context,
+                  error_reply(v1::STATUS_CODE_NOT_FOUND, letter.context.command + ".run_id", why));
+  }
+}
+
+}  // namespace
+
+RunWorker::RunWorker(RunEnvironment& environment, RunLaunch launch)
+    : environment_(environment), run_id_(launch.run_id) {
+  v1::RunInfo creating;
+  creating.set_run_id(run_id_);
+  creating.set_state(v1::RUN_STATE_CREATING);
+  if (const auto* source = std::get_if<SceneSource>(&launch.source)) {
+    creating.set_scene_name(source->scene.name());
+  }
+  status_.set(std::move(creating));
+  thread_ = std::thread([this, launch = std::move(launch)]() mutable { run(std::move(launch)); });
+}
+
+RunWorker::~RunWorker() {
+  mailbox_.order_stop({kShutdownReason, std::nullopt});
+  if (thread_.joinable()) thread_.join();
+}
+
+void RunWorker::run(RunLaunch launch) {
+  try {
+    RunSession session(environment_, run_id_, status_);
+    try {
+      session.open(launch);
+    } catch (const std::exception& e) {
+      // Retired first, so that a client retrying at once finds the id free again.
+      const std::vector<Letter> waiting = mailbox_.close();
+      session.reply(launch.request, error_reply(e));
+      refuse(session, waiting, "run '" + run_id_ + "' could not be created: " + e.what());
+      return;
+    }
+    loop(session);
+  } catch (const std::exception& e) {
+    // Only the sockets can fail here (the context is closing); nothing is left to answer.
+    mailbox_.close();
+    environment_.logger.error("run " + run_id_ + ": worker stopped: " + e.what());
+  }
+}
+
+void RunWorker::loop(RunSession& session) {
+  while (true) {
+    // Stepping: look at the mailbox without waiting. Otherwise sleep until a letter arrives or a
+    // waiting Step's deadline passes.
+    const auto until =
+        session.stepping() ? std::optional(std::chrono::steady_clock::now()) : session.deadline();
+    MailboxContents contents = mailbox_.take(until);
+    for (Letter& letter : contents.letters) {
+      std::optional<v1::Reply> reply;
+      try {
+        reply = handle_run_request(session, letter.context, letter.request);
+      } catch (const std::exception& e) {
+        reply = error_reply(e);
+      }
+      if (reply) session.reply(letter.context, std::move(*reply));
+    }
+    if (contents.stop) {
+      session.close(contents.stop->reason);
+      refuse(session, mailbox_.close(), "run '" + run_id_ + "' stopped: " + contents.stop->reason);
+      if (contents.stop->request) session.answer_delete(*contents.stop->request);
+      return;
+    }
+    session.check_deadline();
+    if (session.stepping()) session.advance();
+  }
+}
+
+}  // namespace powderdem::server

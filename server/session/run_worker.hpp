@@ -1,0 +1,39 @@
+#pragma once
+// A run's thread: it opens the run, then takes its mailbox between chunks of steps and answers
+// each request there, from a state that is consistent because nothing steps meanwhile.
+
+#include <string>
+#include <thread>
+
+#include "session/mailbox.hpp"
+#include "session/run_session.hpp"
+
+namespace powderdem::server {
+
+class RunWorker {
+ public:
+  RunWorker(RunEnvironment& environment, RunLaunch launch);
+  ~RunWorker();  // orders a stop unless one was, then joins
+  RunWorker(const RunWorker&) = delete;
+  RunWorker& operator=(const RunWorker&) = delete;
+
+  // False when the worker has retired and takes no more requests.
+  bool post(Letter letter) { return mailbox_.post(std::move(letter)); }
+  void stop(StopOrder order) { mailbox_.order_stop(std::move(order)); }
+  // Once the worker takes no more requests (it failed to open, or stopped); joining it is then
+  // quick.
+  bool retired() const { return mailbox_.closed(); }
+  v1::RunInfo info() const { return status_.get(); }
+
+ private:
+  void run(RunLaunch launch);
+  void loop(RunSession& session);
+
+  RunEnvironment& environment_;
+  std::string run_id_;
+  Mailbox mailbox_;
+  RunStatus status_;
+  std::thread thread_;  // last, so that it starts once everything above exists
+};
+
+}  // namespace powderdem::server

@@ -1,0 +1,137 @@
+#include "session/stream.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "protocol/validation.hpp"
+
+namespace powderdem::server {
+
+// Payloads are the machine's own float and int arrays, declared little-endian in the header.
+static_assert(std::endian::native == std::endian::little,
+              "stream payloads assume a little-endian host");
+
+namespace {
+
+template <class T>
+std::string raw_bytes(const std::vector<T>& values) {
+  std::string bytes(values.size() * sizeof(T), '\0');
+  if (!values.empty()) std::memcpy(bytes.data(), values.data(), bytes.size());
+  return bytes;
+}
+
+void describe_array(v1::FrameHeader& header, std::string_view name, std::string_view dtype, int nz,
+                    int nx) {
+  v1::ArrayDescriptor* array = header.add_arrays();
+  array->set_name(std::string(name));
+  array->set_dtype(std::string(dtype));
+  array->add_shape(nz);
+  array->add_shape(nx);
+}
+
+}  // namespace
+
+v1::StreamSettings resolve_stream_settings(const v1::StreamSettings& settings,
+                                           std::string_view run_id, const Domain& domain,
+                                           std::string_view field_path) {
+  const std::string field(field_path);
+  v1::StreamSettings out;
+  out.set_run_id(std::string(run_id));
+  out.set_temperature_interval_s(
+      require_non_negative(settings.temperature_interval_s(), field + ".temperature_interval_s"));
+  out.set_diagnostics_interval_s(
+      require_non_negative(settings.diagnostics_interval_s(), field + ".diagnostics_interval_s"));
+  *out.mutable_temperature_grid() =
+      resolve_grid(settings.temperature_grid(), domain, field + ".temperature_grid");
+  return out;
+}
+
+std::string_view topic_name(Topic topic) {
+  switch (topic) {
+    case Topic::kTemperature: return "temperature";
+    case Topic::kDiagnostics: return "diagnostics";
+    case Topic::kEvents: return "events";
+  }
+  return "events";
+}
+
+void StreamSchedule::configure(const v1::StreamSettings& settings, double time_s) {
+  temperature_ = {settings.temperature_interval_s(), time_s, 1};
+  diagnostics_ = {settings.diagnostics_interval_s(), time_s, 1};
+}
+
+bool StreamSchedule::due(Topic topic, const Simulation& sim) const {
+  const Cadence& c = topic == Topic::kTemperature ? temperature_ : diagnostics_;
+  return topic != Topic::kEvents && c.interval_s > 0.0 &&
+         sim.time_s() + 0.5 * sim.dt_s() >= c.next_s();
+}
+
+void StreamSchedule::published(Topic topic, const Simulation& sim) {
+  Cadence& c = topic == Topic::kTemperature ? temperature_ : diagnostics_;
+  // Due times stepped over are skipped rather than sent late in a burst.
+  const double reached = sim.time_s() + 0.5 * sim.dt_s();
+  c.count = std::max(c.count,
+                     static_cast<std::int64_t>(std::floor((reached - c.anchor_s) / c.interval_s)));
+  while (c.next_s() <= reached) ++c.count;
+}
+
+std::int64_t StreamSchedule::steps_until_due(const Simulation& sim) const {
+  constexpr double kNever = static_cast<double>(std::numeric_limits<std::int64_t>::max() / 2);
+  double steps = kNever;
+  for (const Cadence* c : {&temperature_, &diagnostics_}) {
+    if (c->interval_s > 0.0) {
+      steps = std::min(steps, std::ceil((c->next_s() - sim.time_s()) / sim.dt_s() - 0.5));
+    }
+  }
+  return static_cast<std::int64_t>(std::clamp(steps, 1.0, kNever));
+}
+
+v1::FrameHeader StreamFrames::header(Topic topic, double time_s, std::int64_t step) {
+  v1::FrameHeader h;
+  h.set_run_id(run_id_);
+  h.set_seq(seq_[static_cast<int>(topic)]++);
+  h.set_sim_time_s(time_s);
+  h.set_step(step);
+  h.set_topic(std::string(topic_name(topic)));
+  return h;
+}
+
+StreamMessage StreamFrames::finish(Topic topic, const v1::FrameHeader& h,
+                                   std::vector<std::string> payloads) const {
+  return {"run/" + run_id_ + "/" + std::string(topic_name(topic)), h.SerializeAsString(),
+          std::move(payloads)};
+}
+
+StreamMessage StreamFrames::temperature(const Simulation& sim, const v1::TemperatureGridSpec& grid,
+                                        const BinnedTemperature& field) {
+  v1::FrameHeader h = header(Topic::kTemperature, sim.time_s(), sim.step_index());
+  *h.mutable_temperature_grid() = grid;
+  describe_array(h, "mean_temperature_k", "<f4", grid.nz(), grid.nx());
+  describe_array(h, "count", "<i4", grid.nz(), grid.nx());
+  const std::vector<float> mean(field.mean_temperature_k.begin(), field.mean_temperature_k.end());
+  std::vector<std::int32_t> count(field.count.size());
+  std::transform(field.count.begin(), field.count.end(), count.begin(), [](std::int64_t n) {
+    return static_cast<std::int32_t>(
+        std::min<std::int64_t>(n, std::numeric_limits<std::int32_t>::max()));
+  });
+  return finish(Topic::kTemperature, h, {raw_bytes(mean), raw_bytes(count)});
+}
+
+StreamMessage StreamFrames::diagnostics(const Simulation& sim, const v1::Diagnostics& diagnostics) {
+  v1::FrameHeader h = header(Topic::kDiagnostics, sim.time_s(), sim.step_index());
+  *h.mutable_diagnostics() = diagnostics;
+  return finish(Topic::kDiagnostics, h, {});
+}
+
+StreamMessage StreamFrames::event(double time_s, std::int64_t step, std::string_view kind,
+                                  std::string_view text) {
+  v1::FrameHeader h = header(Topic::kEvents, time_s, step);
+  h.mutable_event()->set_kind(std::string(kind));
+  h.mutable_event()->set_text(std::string(text));
+  return finish(Topic::kEvents, h, {});
+}
+
+}  // namespace powderdem::server

@@ -1,0 +1,74 @@
+#pragma once
+// What a run publishes and when. Cadences are in simulated time: a topic is due at the step
+// nearest each multiple of its interval after it was configured. Frames are multipart
+// [topic][FrameHeader][payload...] as stream.proto describes.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "powderdem/config.hpp"
+#include "powderdem/simulation.hpp"
+#include "powderdem/v1/stream.pb.h"
+#include "session/temperature_grid.hpp"
+
+namespace powderdem::server {
+
+// The settings with the run id and a resolved temperature grid; INVALID_ARGUMENT under
+// `field_path` for negative or non-finite intervals and a bad grid.
+v1::StreamSettings resolve_stream_settings(const v1::StreamSettings& settings,
+                                           std::string_view run_id, const Domain& domain,
+                                           std::string_view field_path);
+
+enum class Topic { kTemperature, kDiagnostics, kEvents };
+std::string_view topic_name(Topic topic);
+
+// When the periodic topics are next due.
+class StreamSchedule {
+ public:
+  void configure(const v1::StreamSettings& settings, double time_s);
+  bool due(Topic topic, const Simulation& sim) const;
+  // After publishing `topic` at the simulation's current time.
+  void published(Topic topic, const Simulation& sim);
+  // Steps until the next due topic, for bounding a stepping chunk; huge when nothing streams.
+  std::int64_t steps_until_due(const Simulation& sim) const;
+
+ private:
+  struct Cadence {
+    double interval_s = 0.0;  // 0: off
+    double anchor_s = 0.0;
+    std::int64_t count = 1;
+    double next_s() const { return anchor_s + static_cast<double>(count) * interval_s; }
+  };
+  Cadence temperature_;
+  Cadence diagnostics_;
+};
+
+struct StreamMessage {
+  std::string topic;
+  std::string header;  // serialized FrameHeader
+  std::vector<std::string> payloads;
+};
+
+// Assigns per-topic sequence numbers (0, 1, 2, ...) and builds the frames of one run.
+class StreamFrames {
+ public:
+  explicit StreamFrames(std::string run_id) : run_id_(std::move(run_id)) {}
+
+  StreamMessage temperature(const Simulation& sim, const v1::TemperatureGridSpec& grid,
+                            const BinnedTemperature& field);
+  StreamMessage diagnostics(const Simulation& sim, const v1::Diagnostics& diagnostics);
+  StreamMessage event(double time_s, std::int64_t step, std::string_view kind,
+                      std::string_view text);
+
+ private:
+  v1::FrameHeader header(Topic topic, double time_s, std::int64_t step);
+  StreamMessage finish(Topic topic, const v1::FrameHeader& header,
+                       std::vector<std::string> payloads) const;
+
+  std::string run_id_;
+  std::uint64_t seq_[3] = {0, 0, 0};
+};
+
+}  // namespace powderdem::server

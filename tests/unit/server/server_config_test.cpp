@@ -1,0 +1,88 @@
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "powderdem/server/server_config.hpp"
+
+namespace powderdem::server {
+namespace {
+
+ServerConfig parse(std::vector<std::string_view> args) {
+  return parse_server_arguments(args);
+}
+
+TEST(ServerConfig, ParsesEveryOption) {
+  const ServerConfig c =
+      parse({"--bind", "tcp://127.0.0.1:*", "--pub", "ipc:///tmp/s", "--data-dir", "/d",
+             "--max-runs", "2", "--max-particles", "5000", "--max-message-bytes", "1MiB",
+             "--allow-shutdown", "--log-level", "debug", "--scene-dir", "/s"});
+  EXPECT_EQ(c.bind_endpoint, "tcp://127.0.0.1:*");
+  EXPECT_EQ(c.pub_endpoint, "ipc:///tmp/s");
+  EXPECT_EQ(c.data_dir, "/d");
+  EXPECT_EQ(c.max_runs, 2u);
+  EXPECT_EQ(c.max_particles, 5000);
+  EXPECT_EQ(c.max_message_bytes, 1u << 20);
+  EXPECT_TRUE(c.allow_shutdown);
+  EXPECT_EQ(c.log_level, LogLevel::kDebug);
+  EXPECT_EQ(c.scene_dir, "/s");
+  EXPECT_FALSE(c.curve_enabled());
+}
+
+TEST(ServerConfig, DefaultsAreLoopbackAndBounded) {
+  const ServerConfig c = parse({"--data-dir", "/d"});
+  EXPECT_EQ(c.bind_endpoint, "tcp://127.0.0.1:5555");
+  EXPECT_EQ(c.pub_endpoint, "tcp://127.0.0.1:5556");
+  EXPECT_EQ(c.max_runs, 4u);
+  EXPECT_EQ(c.max_particles, 200'000);
+  EXPECT_EQ(c.max_message_bytes, 64u << 20);
+  EXPECT_FALSE(c.allow_shutdown);
+  EXPECT_NO_THROW(validate_server_config(c));
+}
+
+TEST(ServerConfig, BadArgumentsAreUsageErrors) {
+  EXPECT_THROW(parse({"--bogus"}), UsageError);
+  EXPECT_THROW(parse({"--bind"}), UsageError);
+  EXPECT_THROW(parse({"--max-runs", "0"}), UsageError);
+  EXPECT_THROW(parse({"--max-runs", "3x"}), UsageError);
+  EXPECT_THROW(parse({"--log-level", "loud"}), UsageError);
+  EXPECT_THROW(validate_server_config(parse({})), UsageError);  // no data dir
+}
+
+TEST(ServerConfig, ByteSizes) {
+  EXPECT_EQ(parse_byte_size("1024"), 1024u);
+  EXPECT_EQ(parse_byte_size("512KiB"), 512u << 10);
+  EXPECT_EQ(parse_byte_size("64MiB"), 64u << 20);
+  EXPECT_EQ(parse_byte_size("2G"), std::size_t{2} << 30);
+  EXPECT_THROW(parse_byte_size("0"), UsageError);
+  EXPECT_THROW(parse_byte_size("12XB"), UsageError);
+  EXPECT_THROW(parse_byte_size("MiB"), UsageError);
+}
+
+TEST(ServerConfig, LoopbackEndpoints) {
+  EXPECT_TRUE(is_loopback_endpoint("tcp://127.0.0.1:5555"));
+  EXPECT_TRUE(is_loopback_endpoint("tcp://127.0.0.1:*"));
+  EXPECT_TRUE(is_loopback_endpoint("tcp://127.1.2.3:1"));
+  EXPECT_TRUE(is_loopback_endpoint("tcp://localhost:1"));
+  EXPECT_TRUE(is_loopback_endpoint("tcp://[::1]:1"));
+  EXPECT_TRUE(is_loopback_endpoint("ipc:///tmp/x"));
+  EXPECT_FALSE(is_loopback_endpoint("tcp://0.0.0.0:5555"));
+  EXPECT_FALSE(is_loopback_endpoint("tcp://*:5555"));
+  EXPECT_FALSE(is_loopback_endpoint("tcp://192.168.1.2:5555"));
+  EXPECT_FALSE(is_loopback_endpoint("tcp://[::]:5555"));
+  EXPECT_FALSE(is_loopback_endpoint("tcp://eth0:5555"));
+  EXPECT_FALSE(is_loopback_endpoint("tcp://example.org:5555"));
+  EXPECT_FALSE(is_loopback_endpoint("udp://127.0.0.1:5555"));
+}
+
+TEST(ServerConfig, RefusesNonLoopbackWithoutCurveAndHalfCurve) {
+  ServerConfig c = parse({"--data-dir", "/d", "--bind", "tcp://0.0.0.0:5555"});
+  EXPECT_THROW(validate_server_config(c), UsageError);
+  c.curve_secret_key_file = "s";
+  EXPECT_THROW(validate_server_config(c), UsageError);
+  c.curve_public_key_file = "p";
+  c.curve_allowed_clients_file = "a";
+  EXPECT_NO_THROW(validate_server_config(c));
+}
+
+}  // namespace
+}  // namespace powderdem::server

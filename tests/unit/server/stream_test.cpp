@@ -1,0 +1,140 @@
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "powderdem_test/scene_builder.hpp"
+#include "protocol/status.hpp"
+#include "session/step_target.hpp"
+#include "session/stream.hpp"
+
+namespace powderdem::server {
+namespace {
+
+// One sphere at rest with dt = 1 us.
+Simulation small_simulation() {
+  test::SceneBuilder scene;
+  scene.time_step(1e-6).sphere(Vector3::Zero(), Vector3::Zero(), 400.0);
+  return Simulation(scene.build());
+}
+
+TEST(StreamFrames, SequencesArePerTopicFromZero) {
+  const Simulation sim = small_simulation();
+  StreamFrames frames("r1");
+  v1::FrameHeader header;
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    const StreamMessage event = frames.event(0.0, 0, "phase", "run");
+    EXPECT_EQ(event.topic, "run/r1/events");
+    ASSERT_TRUE(header.ParseFromString(event.header));
+    EXPECT_EQ(header.seq(), k);
+    EXPECT_EQ(header.event().kind(), "phase");
+  }
+  ASSERT_TRUE(header.ParseFromString(frames.diagnostics(sim, v1::Diagnostics()).header));
+  EXPECT_EQ(header.seq(), 0u);
+  EXPECT_EQ(header.topic(), "diagnostics");
+  EXPECT_EQ(header.run_id(), "r1");
+}
+
+TEST(StreamFrames, TemperaturePayloadIsFloat32AndInt32InZXOrder) {
+  const Simulation sim = small_simulation();
+  StreamFrames frames("r1");
+  v1::TemperatureGridSpec grid;
+  grid.set_nx(3);
+  grid.set_nz(2);
+  BinnedTemperature field{{1, 2, 3, 4, 5, NAN}, {1, 1, 2, 3, 5, 0}};
+  const StreamMessage message = frames.temperature(sim, grid, field);
+  EXPECT_EQ(message.topic, "run/r1/temperature");
+  v1::FrameHeader header;
+  ASSERT_TRUE(header.ParseFromString(message.header));
+  ASSERT_EQ(header.arrays_size(), 2);
+  EXPECT_EQ(header.arrays(0).name(), "mean_temperature_k");
+  EXPECT_EQ(header.arrays(0).dtype(), "<f4");
+  EXPECT_EQ(header.arrays(0).shape(0), 2);  // nz
+  EXPECT_EQ(header.arrays(0).shape(1), 3);  // nx
+  EXPECT_EQ(header.arrays(1).dtype(), "<i4");
+  EXPECT_EQ(header.temperature_grid().nx(), 3);
+  ASSERT_EQ(message.payloads.size(), 2u);
+  ASSERT_EQ(message.payloads[0].size(), 6 * sizeof(float));
+  float mean[6];
+  std::int32_t count[6];
+  std::memcpy(mean, message.payloads[0].data(), sizeof mean);
+  std::memcpy(count, message.payloads[1].data(), sizeof count);
+  EXPECT_EQ(mean[4], 5.0f);
+  EXPECT_TRUE(std::isnan(mean[5]));
+  EXPECT_EQ(count[4], 5);
+}
+
+TEST(StreamSchedule, DueAtMultiplesOfTheInterval) {
+  Simulation sim = small_simulation();
+  v1::StreamSettings settings;
+  settings.set_temperature_interval_s(1e-5);  // every 10 steps
+  StreamSchedule schedule;
+  schedule.configure(settings, sim.time_s());
+  EXPECT_EQ(schedule.steps_until_due(sim), 10);
+  EXPECT_FALSE(schedule.due(Topic::kTemperature, sim));
+  EXPECT_FALSE(schedule.due(Topic::kDiagnostics, sim));  // off
+  sim.step(10);
+  EXPECT_TRUE(schedule.due(Topic::kTemperature, sim));
+  schedule.published(Topic::kTemperature, sim);
+  EXPECT_EQ(schedule.steps_until_due(sim), 10);
+  sim.step(35);  // stepped over two due times: one frame, then back on the grid
+  EXPECT_TRUE(schedule.due(Topic::kTemperature, sim));
+  schedule.published(Topic::kTemperature, sim);
+  EXPECT_EQ(schedule.steps_until_due(sim), 5);
+}
+
+TEST(StreamSettings, IntervalsMustBeNonNegative) {
+  v1::StreamSettings settings;
+  settings.set_diagnostics_interval_s(-1.0);
+  try {
+    resolve_stream_settings(settings, "r1", Domain(), "create_run.stream");
+    FAIL();
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.field_path(), "create_run.stream.diagnostics_interval_s");
+  }
+  settings.set_diagnostics_interval_s(1e-3);
+  const v1::StreamSettings resolved = resolve_stream_settings(settings, "r1", Domain(), "s");
+  EXPECT_EQ(resolved.run_id(), "r1");
+  EXPECT_GT(resolved.temperature_grid().nx(), 0);
+}
+
+TEST(StepTarget, StepsAndTimes) {
+  Simulation sim = small_simulation();
+  v1::StepRequest request;
+  request.set_steps(25);
+  const StepTarget steps = StepTarget::from_request(request, sim);
+  EXPECT_EQ(steps.steps_left(sim), 25);
+  sim.step(25);
+  EXPECT_TRUE(steps.reached(sim));
+
+  request.set_until_time_s(40e-6);
+  const StepTarget time = StepTarget::from_request(request, sim);
+  EXPECT_EQ(time.steps_left(sim), 15);
+  EXPECT_FALSE(time.reached(sim));
+  sim.step(15);
+  EXPECT_TRUE(time.reached(sim));
+}
+
+TEST(StepTarget, RefusesWhatTheRunCannotReach) {
+  const Simulation sim = small_simulation();  // no blade: only the phase "run"
+  auto field_of = [&](const v1::StepRequest& request) {
+    try {
+      StepTarget::from_request(request, sim);
+    } catch (const RequestError& e) {
+      return e.field_path();
+    }
+    return std::string("accepted");
+  };
+  v1::StepRequest request;
+  EXPECT_EQ(field_of(request), "step");
+  request.set_steps(0);
+  EXPECT_EQ(field_of(request), "step.steps");
+  request.set_until_time_s(NAN);
+  EXPECT_EQ(field_of(request), "step.until_time_s");
+  request.set_until_phase_end("spread");
+  EXPECT_EQ(field_of(request), "step.until_phase_end");
+  request.set_until_phase_end("run");
+  EXPECT_EQ(field_of(request), "accepted");
+}
+
+}  // namespace
+}  // namespace powderdem::server
