@@ -1,0 +1,169 @@
+#!/usr/bin/python3
+"""The README's main job: the default spreading scene, driven through the server.
+
+Starts powderdemd on loopback (free ports, data directory OUT/data), creates a run of the bundled
+scene through the Python client, steps it to its end time while printing progress and the mean
+powder temperature received on the stream, then writes a figure and stops the server. Left in
+OUT: data/runs/main/run.h5 (+ run.xdmf for ParaView), data/runs/main/checkpoints/end.h5,
+spread.png, and the server's log data/powderdemd.log. OUT is emptied first, so the job can be
+run again.
+
+    /usr/bin/python3 scripts/main_job.py --build build --out out/main [--scene spread-spheres]
+        [--set path=value]...
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import threading
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+RUN_ID = "main"
+
+
+def parse_arguments() -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--build", type=Path, default=REPO / "build", help="the CMake build directory")
+    parser.add_argument("--out", type=Path, default=REPO / "out" / "main", help="where results go")
+    parser.add_argument("--scene", default="spread-spheres", help="a bundled scene's name")
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                        help="override a scene field, like powderdem run --set")
+    return parser.parse_args()
+
+
+class TemperatureMonitor(threading.Thread):
+    """Collects the bed's mean temperature from the run's temperature stream: the count-weighted
+    mean of the binned field of each frame."""
+
+    def __init__(self, powderdem, connection_file: Path) -> None:
+        super().__init__(daemon=True)
+        self.subscription = powderdem.subscribe(connection_file, RUN_ID, topics=("temperature",))
+        self.timeout_error = powderdem.TimeoutError
+        self.samples: list[tuple[float, float]] = []  # (simulated time s, mean temperature K)
+        self.dropped = 0
+        self.stopping = threading.Event()
+
+    def run(self) -> None:
+        import numpy as np
+
+        while not self.stopping.is_set():
+            try:
+                frame = self.subscription.receive(timeout_s=0.5)
+            except self.timeout_error:
+                continue
+            self.dropped += frame.dropped
+            counts = frame.arrays["count"]
+            if counts.sum() > 0:
+                means = np.nan_to_num(frame.arrays["mean_temperature_k"].astype(np.float64))
+                self.samples.append((frame.sim_time_s, float((means * counts).sum() / counts.sum())))
+        self.subscription.close()
+
+    def latest(self) -> str:
+        return f"{self.samples[-1][1]:.2f} K" if self.samples else "-"
+
+
+def write_figure(run_file: Path, monitor: TemperatureMonitor, figure: Path) -> None:
+    """Side views of the bed before and after spreading, coloured by speed, and the time series
+    of kinetic energy and the streamed mean temperature."""
+    import h5py
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    with h5py.File(run_file, "r") as f:
+        names = sorted(f["snapshots"].keys())
+        chosen = [names[0], names[len(names) // 2], names[-1]]
+        views = []
+        for name in chosen:
+            g = f["snapshots"][name]
+            views.append((float(g.attrs["time"]), g["position"][:], g["velocity"][:]))
+        series_time = f["series"]["time"][:]
+        kinetic = f["series"]["kinetic_energy"][:]
+
+    fig, axes = plt.subplots(len(views) + 1, 1, figsize=(10, 2.2 * (len(views) + 1)))
+    for ax, (t, x, v) in zip(axes, views):
+        speed = np.linalg.norm(v, axis=1) * 1e3
+        dots = ax.scatter(x[:, 0] * 1e3, x[:, 2] * 1e3, c=speed, s=2, cmap="viridis", vmin=0, vmax=60)
+        ax.set_title(f"t = {t * 1e3:.1f} ms", fontsize=9)
+        ax.set_ylabel("z [mm]")
+        ax.set_aspect("equal")
+        fig.colorbar(dots, ax=ax, label="speed [mm/s]", pad=0.01)
+    axes[-2].set_xlabel("x [mm]")
+    ax = axes[-1]
+    ax.semilogy(series_time * 1e3, np.maximum(kinetic, 1e-30), label="kinetic energy [J]")
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("kinetic energy [J]")
+    if monitor.samples:
+        twin = ax.twinx()
+        t, temperature = zip(*monitor.samples)
+        twin.plot(np.array(t) * 1e3, temperature, color="tab:red", label="mean temperature (stream)")
+        twin.set_ylabel("mean T [K]", color="tab:red")
+    fig.tight_layout()
+    fig.savefig(figure, dpi=120)
+    plt.close(fig)
+
+
+def main() -> int:
+    args = parse_arguments()
+    sys.path[:0] = [str(args.build / "python"), str(REPO / "clients" / "python")]
+    import powderdem
+    from powderdem.cli import parse_assignment
+    from powderdem.local_server import LocalServer
+
+    binary = args.build / "server" / "powderdemd"
+    if not binary.exists():
+        print(f"main job: {binary} is missing; build first (scripts/dev build)", file=sys.stderr)
+        return 2
+    shutil.rmtree(args.out, ignore_errors=True)
+    overrides = dict(parse_assignment(text) for text in args.set)
+
+    with LocalServer(binary, args.out / "data", scene_dir=REPO / "scenes") as server:
+        print(f"powderdemd running (pid {server.process.pid}), requests on {server.info.endpoint}, "
+              f"stream on {server.info.pub_endpoint}")
+        with server.client(timeout_s=120) as client:
+            run = client.create_run(
+                bundled_scene=args.scene, overrides=overrides, run_id=RUN_ID,
+                stream={"temperature_interval_s": 1e-3,
+                        "temperature_grid": {"nx": 40, "nz": 8}})
+            print(f"created run '{run.run_id}' of scene '{run.scene_name}': {run.body_count} bodies, "
+                  f"dt = {run.dt_s:.3g} s, end time {run.end_time_s:g} s")
+            monitor = TemperatureMonitor(powderdem, server.connection_file)
+            monitor.start()
+            client.step(RUN_ID, until_time_s=run.end_time_s, wait=False)
+            started = time.monotonic()
+            while True:
+                time.sleep(1.0)
+                result = client.query(RUN_ID, diagnostics=True)
+                run, d = result.run, result.diagnostics
+                print(f"  t = {run.time_s * 1e3:7.3f} / {run.end_time_s * 1e3:.1f} ms  {run.phase:<7}"
+                      f" {run.steps_per_second:7.0f} steps/s  bodies {d.body_count:5d}"
+                      f"  contacts {d.contact_count:6d}  mean T {monitor.latest()}"
+                      f"  ({time.monotonic() - started:4.0f} s)", flush=True)
+                if run.state not in ("STEPPING", "CREATING"):
+                    break
+            if run.state == "FAILED":
+                print(f"run failed: {run.failure}", file=sys.stderr)
+                return 3
+            checkpoint = client.checkpoint(RUN_ID, "end")
+            monitor.stopping.set()
+            monitor.join()
+
+    run_file = args.out / "data" / run.output_file
+    figure = args.out / "spread.png"
+    write_figure(run_file, monitor, figure)
+    print(f"done: {d.body_count} bodies deposited, {d.removed_past_end} removed past x_end; "
+          f"{len(monitor.samples)} temperature frames ({monitor.dropped} dropped)")
+    print(f"  run file   {run_file}  (ParaView: {run_file.with_suffix('.xdmf')})")
+    print(f"  checkpoint {args.out / 'data' / checkpoint.path}")
+    print(f"  figure     {figure}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
