@@ -2,6 +2,7 @@
 add_library(powderdem_engine
   src/contact/collision.cpp
   src/contact/material_pairs.cpp
+  src/insertion/estimates.cpp
   src/insertion/insertion.cpp
   src/neighbor/cell_list.cpp
   src/pipeline/simulation.cpp

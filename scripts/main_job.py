@@ -87,12 +87,15 @@ def write_figure(run_file: Path, monitor: TemperatureMonitor, figure: Path) -> N
         kinetic = f["series"]["kinetic_energy"][:]
 
     fig, axes = plt.subplots(len(views) + 1, 1, figsize=(10, 2.2 * (len(views) + 1)))
+    x_max_mm = max(x[:, 0].max() for _, x, _ in views) * 1e3
+    z_max_mm = max(x[:, 2].max() for _, x, _ in views) * 1e3
     for ax, (t, x, v) in zip(axes, views):
         speed = np.linalg.norm(v, axis=1) * 1e3
         dots = ax.scatter(x[:, 0] * 1e3, x[:, 2] * 1e3, c=speed, s=2, cmap="viridis", vmin=0, vmax=60)
         ax.set_title(f"t = {t * 1e3:.1f} ms", fontsize=9)
         ax.set_ylabel("z [mm]")
-        ax.set_aspect("equal")
+        ax.set_xlim(0.0, x_max_mm)
+        ax.set_ylim(0.0, z_max_mm)
         fig.colorbar(dots, ax=ax, label="speed [mm/s]", pad=0.01)
     axes[-2].set_xlabel("x [mm]")
     ax = axes[-1]

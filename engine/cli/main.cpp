@@ -15,6 +15,7 @@
 
 #include "powderdem/collision.hpp"
 #include "powderdem/errors.hpp"
+#include "powderdem/estimates.hpp"
 #include "powderdem/io/checkpoint.hpp"
 #include "powderdem/io/output_schedule.hpp"
 #include "powderdem/io/run_file.hpp"
@@ -109,29 +110,6 @@ std::string format_duration(double seconds) {
   return buffer;
 }
 
-// Particles the scene will hold, estimated from its insertions without running them.
-double estimated_particle_count(const SimulationConfig& config) {
-  double count = 0.0;
-  for (const Insertion& insertion : config.insertions) {
-    if (const auto* box = std::get_if<RandomBoxInsertion>(&insertion)) {
-      for (const auto& share : box->shares) {
-        const Population& p = config.populations[share.population];
-        const double mean_d = 0.5 * (p.diameter_min_m + p.diameter_max_m);
-        count += share.volume_fraction * box->target_volume_m3 / (units::pi / 6.0 * mean_d * mean_d * mean_d);
-      }
-    } else if (const auto* lattice = std::get_if<LatticeInsertion>(&insertion)) {
-      double sites = 1.0;
-      for (int axis = 0; axis < 3; ++axis) {
-        sites *= std::floor((lattice->region.upper_m[axis] - lattice->region.lower_m[axis]) / lattice->spacing_m);
-      }
-      count += std::min(sites, static_cast<double>(lattice->max_count));
-    } else {
-      count += static_cast<double>(std::get<ExplicitInsertion>(insertion).particles.size());
-    }
-  }
-  return count;
-}
-
 int validate(const Arguments& args) {
   v1::Scene s = load_scene(args.scene);
   apply_assignments(s, args.assignments);
@@ -139,9 +117,6 @@ int validate(const Arguments& args) {
   const SimulationConfig& c = resolved.config;
   const TimeStepEstimate dt = estimate_time_step(c);
   const double particles = estimated_particle_count(c);
-  // Per body: state arrays (~170 B) and sphere arrays (~140 B); per sphere ~8 neighbour pairs of
-  // ~80 B (indices, periodic shift, key, history) in a dense bed.
-  constexpr double kBytesPerParticle = 170.0 + 140.0 + 8 * 80.0;
   std::printf("scene            %s\n", s.name().c_str());
   std::printf("valid            yes\n");
   std::printf("Rayleigh time    %.4g s\n", dt.rayleigh_time_s);
@@ -154,7 +129,7 @@ int validate(const Arguments& args) {
   }
   std::printf("steps to end     %.0f (end time %.4g s)\n", std::ceil(c.end_time_s / dt.dt_s), c.end_time_s);
   std::printf("particles        ~%.0f (estimated from the insertions)\n", particles);
-  std::printf("memory           ~%.1f MiB\n", particles * kBytesPerParticle / (1024.0 * 1024.0));
+  std::printf("memory           ~%.1f MiB\n", estimated_memory_bytes(particles) / (1024.0 * 1024.0));
   for (const std::string& line : resolved.derivations) std::printf("derived          %s\n", line.c_str());
   return 0;
 }

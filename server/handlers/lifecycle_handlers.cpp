@@ -6,6 +6,7 @@
 #include "handlers/handlers.hpp"
 #include "handlers/scene_changes.hpp"
 #include "powderdem/errors.hpp"
+#include "powderdem/estimates.hpp"
 #include "protocol/status.hpp"
 #include "protocol/validation.hpp"
 

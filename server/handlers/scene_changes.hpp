@@ -25,8 +25,4 @@ scene::ResolvedScene resolve_checked(const v1::Scene& scene, std::string_view pr
 // "blade.speed_m_per_s = 0.1; end_time_s = 0.002", for the event log.
 std::string describe_assignments(const Assignments& assignments);
 
-// Particles the scene's insertions will place, estimated without running them (random boxes:
-// target volume over the mean sphere volume of each population's diameter range).
-double estimated_particle_count(const SimulationConfig& config);
-
 }  // namespace powderdem::server

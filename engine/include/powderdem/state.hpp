@@ -25,6 +25,21 @@ struct BodyArrays {
   std::vector<std::int32_t> sphere_count;
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(id.size()); }
+  // Keeps the first min(size, n) bodies.
+  void resize(Eigen::Index n) {
+    id.resize(n);
+    population.resize(n);
+    position_m.conservativeResize(3, n);
+    velocity_m_per_s.conservativeResize(3, n);
+    angular_velocity_rad_per_s.conservativeResize(3, n);
+    force_n.conservativeResize(3, n);
+    torque_n_m.conservativeResize(3, n);
+    mass_kg.conservativeResize(n);
+    moment_of_inertia_kg_m2.conservativeResize(n);
+    temperature_k.conservativeResize(n);
+    first_sphere.resize(n);
+    sphere_count.resize(n);
+  }
 };
 
 struct SphereArrays {

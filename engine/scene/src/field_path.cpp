@@ -111,21 +111,30 @@ void check_index(const Message& parent, const FieldDescriptor& field, const Path
   }
 }
 
+// The field step i names, checked: the last step may name anything, earlier ones a message to
+// walk into (with an index when repeated).
+const FieldDescriptor& step_field(const Message& message, const std::vector<PathStep>& steps, std::size_t i,
+                                  std::string_view path) {
+  const FieldDescriptor& field = find_field(*message.GetDescriptor(), steps[i], path);
+  check_index(message, field, steps[i], path);
+  if (i + 1 == steps.size()) return field;
+  if (field.cpp_type() != FieldDescriptor::CPPTYPE_MESSAGE) {
+    throw ConfigError(std::string(path), "'" + steps[i].field + "' is a scalar and has no fields");
+  }
+  if (field.is_repeated() && !steps[i].index) {
+    throw ConfigError(std::string(path), "'" + steps[i].field + "' is repeated: give an index, e.g. " +
+                                             internal::indexed(steps[i].field, 0));
+  }
+  return field;
+}
+
 // Walks to the last step, creating the singular messages on the way (as writing a field in JSON
 // would; a oneof member on the way becomes the selected one).
 Location<Message> locate_for_write(Message& root, const std::vector<PathStep>& steps, std::string_view path) {
   Message* message = &root;
   for (std::size_t i = 0;; ++i) {
-    const FieldDescriptor& field = find_field(*message->GetDescriptor(), steps[i], path);
-    check_index(*message, field, steps[i], path);
+    const FieldDescriptor& field = step_field(*message, steps, i, path);
     if (i + 1 == steps.size()) return {message, &field, steps[i].index};
-    if (field.cpp_type() != FieldDescriptor::CPPTYPE_MESSAGE) {
-      throw ConfigError(std::string(path), "'" + steps[i].field + "' is a scalar and has no fields");
-    }
-    if (field.is_repeated() && !steps[i].index) {
-      throw ConfigError(std::string(path), "'" + steps[i].field + "' is repeated: give an index, e.g. " +
-                                               internal::indexed(steps[i].field, 0));
-    }
     const Reflection& reflection = *message->GetReflection();
     message = field.is_repeated() ? reflection.MutableRepeatedMessage(message, &field, *steps[i].index)
                                   : reflection.MutableMessage(message, &field);
@@ -136,15 +145,8 @@ Location<const Message> locate_for_read(const Message& root, const std::vector<P
                                         std::string_view path) {
   const Message* message = &root;
   for (std::size_t i = 0;; ++i) {
-    const FieldDescriptor& field = find_field(*message->GetDescriptor(), steps[i], path);
-    check_index(*message, field, steps[i], path);
+    const FieldDescriptor& field = step_field(*message, steps, i, path);
     if (i + 1 == steps.size()) return {message, &field, steps[i].index};
-    if (field.cpp_type() != FieldDescriptor::CPPTYPE_MESSAGE) {
-      throw ConfigError(std::string(path), "'" + steps[i].field + "' is a scalar and has no fields");
-    }
-    if (field.is_repeated() && !steps[i].index) {
-      throw ConfigError(std::string(path), "'" + steps[i].field + "' is repeated: give an index");
-    }
     const Reflection& reflection = *message->GetReflection();
     if (field.is_repeated()) {
       message = &reflection.GetRepeatedMessage(*message, &field, *steps[i].index);

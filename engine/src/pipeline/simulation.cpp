@@ -170,18 +170,7 @@ struct Simulation::Impl {
 
   void add_bodies(const std::vector<NewParticle>& particles) {
     const Eigen::Index n = static_cast<Eigen::Index>(particles.size());
-    bodies.id.resize(n);
-    bodies.population.resize(n);
-    bodies.position_m.resize(3, n);
-    bodies.velocity_m_per_s.resize(3, n);
-    bodies.angular_velocity_rad_per_s.resize(3, n);
-    bodies.force_n.setZero(3, n);
-    bodies.torque_n_m.setZero(3, n);
-    bodies.mass_kg.resize(n);
-    bodies.moment_of_inertia_kg_m2.resize(n);
-    bodies.temperature_k.resize(n);
-    bodies.first_sphere.resize(n);
-    bodies.sphere_count.assign(n, 1);
+    bodies.resize(n);
     spheres.owner.resize(n);
     spheres.material.resize(n);
     spheres.radius_m.resize(n);
@@ -199,6 +188,7 @@ struct Simulation::Impl {
       bodies.moment_of_inertia_kg_m2[i] = 0.4 * mass * r * r;
       bodies.temperature_k[i] = p.temperature_k;
       bodies.first_sphere[i] = static_cast<std::int32_t>(i);
+      bodies.sphere_count[i] = 1;
       spheres.owner[i] = static_cast<std::int32_t>(i);
       spheres.material[i] = material;
       spheres.radius_m[i] = r;
@@ -323,18 +313,7 @@ struct Simulation::Impl {
       }
       ++kept;
     }
-    bodies.id.resize(kept);
-    bodies.population.resize(kept);
-    bodies.position_m.conservativeResize(3, kept);
-    bodies.velocity_m_per_s.conservativeResize(3, kept);
-    bodies.angular_velocity_rad_per_s.conservativeResize(3, kept);
-    bodies.force_n.conservativeResize(3, kept);
-    bodies.torque_n_m.conservativeResize(3, kept);
-    bodies.mass_kg.conservativeResize(kept);
-    bodies.moment_of_inertia_kg_m2.conservativeResize(kept);
-    bodies.temperature_k.conservativeResize(kept);
-    bodies.first_sphere.resize(kept);
-    bodies.sphere_count.resize(kept);
+    bodies.resize(kept);
     spheres.owner = std::move(sphere_owner);
     spheres.material = std::move(sphere_material);
     spheres.radius_m = Eigen::Map<Eigen::VectorXd>(sphere_radius.data(), static_cast<Eigen::Index>(sphere_radius.size()));
