@@ -5,7 +5,11 @@ add_library(powderdem_engine
   src/insertion/estimates.cpp
   src/insertion/insertion.cpp
   src/neighbor/cell_list.cpp
+  src/pipeline/contact_forces.cpp
+  src/pipeline/contact_lists.cpp
   src/pipeline/simulation.cpp
+  src/pipeline/simulation_state.cpp
+  src/pipeline/step.cpp
   src/pipeline/time_step.cpp
 )
 target_include_directories(powderdem_engine

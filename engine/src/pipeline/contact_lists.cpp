@@ -1,0 +1,93 @@
+#include "pipeline/simulation_impl.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace powderdem {
+namespace {
+
+// Histories of the contacts alive at the last evaluation, sorted by key for the merge.
+class HistoryCarry {
+ public:
+  void collect(const std::vector<ContactKey>& keys, const std::vector<ContactHistory>& history) {
+    entries_.clear();
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      if (history[k].in_contact) entries_.push_back({keys[k], history[k]});
+    }
+    std::sort(entries_.begin(), entries_.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  }
+  ContactHistory find(const ContactKey& key) const {
+    const auto it = std::lower_bound(entries_.begin(), entries_.end(), key,
+                                     [](const auto& entry, const ContactKey& k) { return entry.first < k; });
+    return it != entries_.end() && it->first == key ? it->second : ContactHistory{};
+  }
+
+ private:
+  std::vector<std::pair<ContactKey, ContactHistory>> entries_;
+};
+
+}  // namespace
+
+bool Simulation::Impl::needs_rebuild() const {
+  if (lists_stale) return true;
+  double moved_squared = 0.0;
+  for (Eigen::Index s = 0; s < spheres.size(); ++s) {
+    moved_squared = std::max(moved_squared, (spheres.position_m.col(s) - reference_position_m.col(s)).squaredNorm());
+  }
+  const double moved = std::sqrt(moved_squared);
+  const double blade_moved = std::abs(blade_x_m - reference_blade_x_m);
+  return 2.0 * moved >= skin_m || moved + blade_moved >= skin_m;
+}
+
+ContactKey Simulation::Impl::sphere_pair_key(int a, int b) const {
+  const std::uint64_t ka = sphere_key(a);
+  const std::uint64_t kb = sphere_key(b);
+  return ka < kb ? ContactKey{ka, kb} : ContactKey{kb, ka};
+}
+
+std::uint64_t Simulation::Impl::sphere_key(int s) const {
+  const int owner = spheres.owner[s];
+  return (static_cast<std::uint64_t>(bodies.id[owner]) << 16) | static_cast<std::uint64_t>(s - bodies.first_sphere[owner]);
+}
+
+void Simulation::Impl::rebuild_contacts() {
+  HistoryCarry carry;
+  carry.collect(pair_keys, pair_history);
+  for (Eigen::Index i = 0; i < bodies.size(); ++i) box.wrap(bodies.position_m.col(i));
+  gather();
+  cells.find_pairs({spheres.position_m, spheres.radius_m, spheres.owner, box, skin_m + adhesion_reach_m}, pairs);
+  pair_keys.resize(pairs.size());
+  pair_history.resize(pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    pair_keys[k] = sphere_pair_key(pairs.a[k], pairs.b[k]);
+    pair_history[k] = carry.find(pair_keys[k]);
+  }
+
+  carry.collect(wall_keys, wall_history);
+  wall_sphere.clear();
+  wall_index.clear();
+  wall_keys.clear();
+  wall_history.clear();
+  const int planes = static_cast<int>(config.planes.size());
+  const int walls = planes + (config.blade ? 1 : 0);
+  for (Eigen::Index s = 0; s < spheres.size(); ++s) {
+    const Vector3 x = spheres.position_m.col(s);
+    const double reach = spheres.radius_m[s] + skin_m + adhesion_reach_m;
+    for (int w = 0; w < walls; ++w) {
+      const double distance = w < planes ? plane_proximity(config.planes[w], x).distance
+                                         : blade_proximity(blade_shape(), x).distance;
+      if (distance >= reach) continue;
+      const ContactKey key{sphere_key(static_cast<int>(s)), static_cast<std::uint64_t>(w)};
+      wall_sphere.push_back(static_cast<std::int32_t>(s));
+      wall_index.push_back(w);
+      wall_keys.push_back(key);
+      wall_history.push_back(carry.find(key));
+    }
+  }
+  reference_position_m = spheres.position_m;
+  reference_blade_x_m = blade_x_m;
+  lists_stale = false;
+  ++rebuilds;
+}
+
+}  // namespace powderdem
