@@ -28,9 +28,9 @@ HandlerResult handle_version(RouterServices&, const v1::Request&) {
 HandlerResult handle_list_runs(RouterServices& services, const v1::Request&) {
   v1::Reply reply;
   services.registry.reap();
-  for (v1::RunInfo& info : services.registry.list()) {
-    *reply.mutable_list_runs()->add_runs() = std::move(info);
-  }
+  // Set even when there are no runs: an empty list is still this command's result.
+  v1::ListRunsReply& runs = *reply.mutable_list_runs();
+  for (v1::RunInfo& info : services.registry.list()) *runs.add_runs() = std::move(info);
   return reply;
 }
 

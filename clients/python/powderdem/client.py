@@ -250,17 +250,10 @@ class Client:
         message: Optional[Message],
         *results: str,
         timeout_s: Optional[float] = None,
-        may_be_absent: bool = False,
     ) -> Any:
-        """``request`` plus a check that the reply carries one of the expected ``results``.
-
-        ``may_be_absent``: a reply without any result stands for an empty one (a C++ server
-        that never touched an empty repeated field leaves the oneof unset).
-        """
+        """``request`` plus a check that the reply carries one of the expected ``results``."""
         reply = self.request(command, message, timeout_s)
         which = reply.WhichOneof("result")
-        if which is None and may_be_absent:
-            return getattr(reply, results[0])
         if which not in results:
             raise ProtocolError(
                 f"{command} reply carries {which or 'no result'}, expected {' or '.join(results)}"
@@ -284,7 +277,7 @@ class Client:
     def list_runs(self) -> list[RunInfo]:
         return [
             RunInfo.from_proto(run)
-            for run in self._call("list_runs", None, "list_runs", may_be_absent=True).runs
+            for run in self._call("list_runs", None, "list_runs").runs
         ]
 
     def shutdown(self) -> None:
