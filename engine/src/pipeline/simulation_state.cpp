@@ -1,14 +1,11 @@
 #include "pipeline/simulation_impl.hpp"
 
+#include <type_traits>
+
 #include "powderdem/errors.hpp"
 
 namespace powderdem {
 namespace {
-
-template <class Matrix>
-std::vector<double> flatten(const Matrix& m) {
-  return std::vector<double>(m.data(), m.data() + m.size());
-}
 
 // A contact list's keys and histories as two flat archive arrays.
 void save_contacts(StateArchive& archive, const std::string& list, const std::vector<ContactKey>& keys,
@@ -44,108 +41,126 @@ void load_contacts(const StateArchive& archive, const std::string& list, std::ve
   }
 }
 
+
+// Every archived field, listed once for both directions: `Archive` is Saver (Run = const Impl) or
+// Loader (Run = Impl).
+template <class Archive, class Run>
+void archive_state(Archive& archive, Run& run) {
+  archive.field("body.id", run.bodies.id);
+  archive.field("body.population", run.bodies.population);
+  archive.field("body.position_m", run.bodies.position_m);
+  archive.field("body.velocity_m_per_s", run.bodies.velocity_m_per_s);
+  archive.field("body.angular_velocity_rad_per_s", run.bodies.angular_velocity_rad_per_s);
+  archive.field("body.force_n", run.bodies.force_n);
+  archive.field("body.torque_n_m", run.bodies.torque_n_m);
+  archive.field("body.mass_kg", run.bodies.mass_kg);
+  archive.field("body.moment_of_inertia_kg_m2", run.bodies.moment_of_inertia_kg_m2);
+  archive.field("body.temperature_k", run.bodies.temperature_k);
+  archive.field("body.first_sphere", run.bodies.first_sphere);
+  archive.field("body.sphere_count", run.bodies.sphere_count);
+  archive.field("sphere.owner", run.spheres.owner);
+  archive.field("sphere.material", run.spheres.material);
+  archive.field("sphere.radius_m", run.spheres.radius_m);
+  archive.field("reference_position_m", run.reference_position_m);
+  archive.field("pair.a", run.pairs.a);
+  archive.field("pair.b", run.pairs.b);
+  archive.field("pair.shift_m", run.pairs.shift_m);
+  archive.contacts("pair", run.pair_keys, run.pair_history);
+  archive.field("wall.sphere", run.wall_sphere);
+  archive.field("wall.index", run.wall_index);
+  archive.contacts("wall", run.wall_keys, run.wall_history);
+  archive.field("time_s", run.time_s);
+  archive.field("step", run.step);
+  archive.field("blade_x_m", run.blade_x_m);
+  archive.field("reference_blade_x_m", run.reference_blade_x_m);
+  archive.field("lists_stale", run.lists_stale);
+  archive.field("next_id", run.next_id);
+  archive.field("removed_past_end", run.removed_past_end);
+  archive.field("removed_outside", run.removed_outside);
+  archive.field("rebuilds", run.rebuilds);
+  archive.field("contact_count", run.contact_count);
+  archive.field("max_overlap_ratio", run.max_overlap_ratio);
+  archive.field("max_overlap_body", run.max_overlap_body);
+}
+
+struct Saver {
+  StateArchive& archive;
+
+  template <class Dense>
+    requires std::is_base_of_v<Eigen::DenseBase<Dense>, Dense>
+  void field(const std::string& name, const Dense& values) {
+    archive.reals[name].assign(values.data(), values.data() + values.size());
+  }
+  void field(const std::string& name, const std::vector<Vector3>& values) {
+    std::vector<double>& out = archive.reals[name];
+    for (const Vector3& v : values) out.insert(out.end(), v.data(), v.data() + 3);
+  }
+  template <class Integer>
+  void field(const std::string& name, const std::vector<Integer>& values) {
+    archive.integers[name].assign(values.begin(), values.end());
+  }
+  void field(const std::string& name, double value) { archive.reals[name] = {value}; }
+  void field(const std::string& name, std::int64_t value) { archive.integers[name] = {value}; }
+  void field(const std::string& name, bool value) { archive.integers[name] = {value ? 1 : 0}; }
+  void contacts(const std::string& list, const std::vector<ContactKey>& keys,
+                const std::vector<ContactHistory>& history) {
+    save_contacts(archive, list, keys, history);
+  }
+};
+
+struct Loader {
+  const StateArchive& archive;
+
+  const std::vector<double>& reals(const std::string& name) const {
+    const auto it = archive.reals.find(name);
+    if (it == archive.reals.end()) throw ConfigError("checkpoint", "missing array " + name);
+    return it->second;
+  }
+  const std::vector<std::int64_t>& integers(const std::string& name) const {
+    const auto it = archive.integers.find(name);
+    if (it == archive.integers.end()) throw ConfigError("checkpoint", "missing array " + name);
+    return it->second;
+  }
+  void field(const std::string& name, Eigen::Matrix3Xd& values) const {
+    const auto& v = reals(name);
+    values = Eigen::Map<const Eigen::Matrix3Xd>(v.data(), 3, static_cast<Eigen::Index>(v.size() / 3));
+  }
+  void field(const std::string& name, Eigen::VectorXd& values) const {
+    const auto& v = reals(name);
+    values = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  }
+  void field(const std::string& name, std::vector<Vector3>& values) const {
+    const auto& v = reals(name);
+    values.clear();
+    for (std::size_t k = 0; k + 2 < v.size(); k += 3) values.emplace_back(v[k], v[k + 1], v[k + 2]);
+  }
+  template <class Integer>
+  void field(const std::string& name, std::vector<Integer>& values) const {
+    const auto& v = integers(name);
+    values.assign(v.begin(), v.end());
+  }
+  void field(const std::string& name, double& value) const { value = reals(name).at(0); }
+  void field(const std::string& name, std::int64_t& value) const { value = integers(name).at(0); }
+  void field(const std::string& name, bool& value) const { value = integers(name).at(0) != 0; }
+  void contacts(const std::string& list, std::vector<ContactKey>& keys,
+                std::vector<ContactHistory>& history) const {
+    load_contacts(archive, list, keys, history);
+  }
+};
+
 }  // namespace
 
 StateArchive Simulation::Impl::save() const {
-  StateArchive a;
-  a.reals["body.position_m"] = flatten(bodies.position_m);
-  a.reals["body.velocity_m_per_s"] = flatten(bodies.velocity_m_per_s);
-  a.reals["body.angular_velocity_rad_per_s"] = flatten(bodies.angular_velocity_rad_per_s);
-  a.reals["body.force_n"] = flatten(bodies.force_n);
-  a.reals["body.torque_n_m"] = flatten(bodies.torque_n_m);
-  a.reals["body.mass_kg"] = flatten(bodies.mass_kg);
-  a.reals["body.moment_of_inertia_kg_m2"] = flatten(bodies.moment_of_inertia_kg_m2);
-  a.reals["body.temperature_k"] = flatten(bodies.temperature_k);
-  a.reals["sphere.radius_m"] = flatten(spheres.radius_m);
-  a.reals["reference_position_m"] = flatten(reference_position_m);
-  std::vector<double> shifts;
-  for (const Vector3& v : pairs.shift_m) shifts.insert(shifts.end(), v.data(), v.data() + 3);
-  a.reals["pair.shift_m"] = shifts;
-  save_contacts(a, "pair", pair_keys, pair_history);
-  save_contacts(a, "wall", wall_keys, wall_history);
-  a.reals["scalars"] = {time_s, blade_x_m, reference_blade_x_m, max_overlap_ratio};
-
-  a.integers["body.id"] = {bodies.id.begin(), bodies.id.end()};
-  a.integers["body.population"] = {bodies.population.begin(), bodies.population.end()};
-  a.integers["body.first_sphere"] = {bodies.first_sphere.begin(), bodies.first_sphere.end()};
-  a.integers["body.sphere_count"] = {bodies.sphere_count.begin(), bodies.sphere_count.end()};
-  a.integers["sphere.owner"] = {spheres.owner.begin(), spheres.owner.end()};
-  a.integers["sphere.material"] = {spheres.material.begin(), spheres.material.end()};
-  a.integers["pair.a"] = {pairs.a.begin(), pairs.a.end()};
-  a.integers["pair.b"] = {pairs.b.begin(), pairs.b.end()};
-  a.integers["wall.sphere"] = {wall_sphere.begin(), wall_sphere.end()};
-  a.integers["wall.index"] = {wall_index.begin(), wall_index.end()};
-  a.integers["scalars"] = {step,          next_id,          removed_past_end,        removed_outside,
-                           rebuilds,      contact_count,    max_overlap_body,        lists_stale ? 1 : 0};
-  return a;
+  StateArchive archive;
+  Saver saver{archive};
+  archive_state(saver, *this);
+  return archive;
 }
 
-void Simulation::Impl::restore(const StateArchive& a) {
-  auto reals = [&](const std::string& name) -> const std::vector<double>& {
-    const auto it = a.reals.find(name);
-    if (it == a.reals.end()) throw ConfigError("checkpoint", "missing array " + name);
-    return it->second;
-  };
-  auto integers = [&](const std::string& name) -> const std::vector<std::int64_t>& {
-    const auto it = a.integers.find(name);
-    if (it == a.integers.end()) throw ConfigError("checkpoint", "missing array " + name);
-    return it->second;
-  };
-  auto matrix = [&](const std::string& name) {
-    const auto& v = reals(name);
-    return Eigen::Matrix3Xd(Eigen::Map<const Eigen::Matrix3Xd>(v.data(), 3, static_cast<Eigen::Index>(v.size() / 3)));
-  };
-  auto vector = [&](const std::string& name) {
-    const auto& v = reals(name);
-    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
-  };
-  auto ints = [&](const std::string& name) {
-    const auto& v = integers(name);
-    return std::vector<std::int32_t>(v.begin(), v.end());
-  };
-  bodies.position_m = matrix("body.position_m");
-  bodies.velocity_m_per_s = matrix("body.velocity_m_per_s");
-  bodies.angular_velocity_rad_per_s = matrix("body.angular_velocity_rad_per_s");
-  bodies.force_n = matrix("body.force_n");
-  bodies.torque_n_m = matrix("body.torque_n_m");
-  bodies.mass_kg = vector("body.mass_kg");
-  bodies.moment_of_inertia_kg_m2 = vector("body.moment_of_inertia_kg_m2");
-  bodies.temperature_k = vector("body.temperature_k");
-  const auto& ids = integers("body.id");
-  bodies.id.assign(ids.begin(), ids.end());
-  bodies.population = ints("body.population");
-  bodies.first_sphere = ints("body.first_sphere");
-  bodies.sphere_count = ints("body.sphere_count");
-  spheres.owner = ints("sphere.owner");
-  spheres.material = ints("sphere.material");
-  spheres.radius_m = vector("sphere.radius_m");
+void Simulation::Impl::restore(const StateArchive& archive) {
+  const Loader loader{archive};
+  archive_state(loader, *this);
   resize_sphere_work();
-  reference_position_m = matrix("reference_position_m");
-
-  pairs.a = ints("pair.a");
-  pairs.b = ints("pair.b");
-  pairs.shift_m.clear();
-  const auto& shifts = reals("pair.shift_m");
-  for (std::size_t k = 0; k + 2 < shifts.size(); k += 3) pairs.shift_m.emplace_back(shifts[k], shifts[k + 1], shifts[k + 2]);
-  load_contacts(a, "pair", pair_keys, pair_history);
-  load_contacts(a, "wall", wall_keys, wall_history);
-  wall_sphere = ints("wall.sphere");
-  wall_index = ints("wall.index");
-
-  const auto& r = reals("scalars");
-  time_s = r.at(0);
-  blade_x_m = r.at(1);
-  reference_blade_x_m = r.at(2);
-  max_overlap_ratio = r.at(3);
-  const auto& s = integers("scalars");
-  step = s.at(0);
-  next_id = s.at(1);
-  removed_past_end = s.at(2);
-  removed_outside = s.at(3);
-  rebuilds = s.at(4);
-  contact_count = s.at(5);
-  max_overlap_body = s.at(6);
-  lists_stale = s.at(7) != 0;
   gather();
 }
 
