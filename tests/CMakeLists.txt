@@ -8,7 +8,8 @@ add_library(powderdem_test_support INTERFACE)
 target_include_directories(powderdem_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(powderdem_test_support INTERFACE GTest::gtest GTest::gtest_main)
 
-# powderdem_add_gtest(<name> LABELS <label>... SOURCES <file>... [LIBS <target>...])
+# powderdem_add_gtest(<name> LABELS <label> SOURCES <file>... [LIBS <target>...]): one label, since
+# gtest_discover_tests splits a list-valued property.
 function(powderdem_add_gtest name)
   cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})

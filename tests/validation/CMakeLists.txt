@@ -7,6 +7,6 @@ foreach(name collision softening rolling jkr periodic restart)
     LIBS powderdem_engine_internal)
 endforeach()
 
-powderdem_add_gtest(validation_spreading_tests LABELS validation slow
+powderdem_add_gtest(validation_spreading_tests LABELS slow
   SOURCES spreading_validation_test.cpp
   LIBS powderdem_scene)
