@@ -1,0 +1,108 @@
+"""The batch command `powderdem` (engine/cli): validate, run with --set, checkpoint and restart.
+
+No server here: these drive the binary named by $POWDERDEM the way a user's shell would, and read
+its HDF5 output with h5py.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import tempfile
+import unittest
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+import small_scenes
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+def binary() -> str:
+    path = os.environ.get("POWDERDEM")
+    if not path:
+        raise unittest.SkipTest("POWDERDEM (the powderdem binary) is not set")
+    return path
+
+
+class PowderdemCliTest(unittest.TestCase):
+    def setUp(self) -> None:
+        self.dir = Path(tempfile.mkdtemp(prefix="powderdem-cli-"))
+        self.addCleanup(lambda: subprocess.run(["rm", "-rf", str(self.dir)], check=False))
+
+    def powderdem(self, *args: str, status: int = 0) -> subprocess.CompletedProcess:
+        result = subprocess.run([binary(), *args], capture_output=True, text=True, timeout=120)
+        self.assertEqual(result.returncode, status, f"powderdem {' '.join(args)}:\n{result.stderr}")
+        return result
+
+    def scene_file(self, scene: dict) -> str:
+        path = self.dir / f"{scene['name']}-{len(list(self.dir.iterdir()))}.json"
+        path.write_text(json.dumps(scene))
+        return str(path)
+
+    def test_validate_prints_the_derived_quantities(self) -> None:
+        out = self.powderdem("validate", str(REPO_ROOT / "scenes" / "spread-spheres.json")).stdout
+        for label in ("Rayleigh time", "Hertz contact", "time step", "particles", "memory"):
+            self.assertIn(label, out)
+        self.assertIn("A_n = 4.552e-07 s", out)  # e = 0.7 at 0.05 m/s for d = 29.6 um
+        self.assertIn("restitution_coefficient(A_n) = 0.700000", out)
+
+    def test_invalid_scenes_are_refused_with_the_field_path(self) -> None:
+        scene = small_scenes.settle()
+        scene["materials"][0]["poisson_ratio"] = 0.5
+        err = self.powderdem("validate", self.scene_file(scene), status=2).stderr
+        self.assertIn("materials[0].poisson_ratio", err)
+        scene = small_scenes.settle()
+        scene["blade"] = {"speeed_m_per_s": 1.0}
+        err = self.powderdem("run", self.scene_file(scene), "--out", str(self.dir / "x.h5"), status=2).stderr
+        self.assertIn("speeed_m_per_s", err)
+        self.assertFalse((self.dir / "x.h5").exists(), "nothing starts on an invalid scene")
+        err = self.powderdem("validate", "settle", "--set", "time_step.fraction=-1", status=2).stderr
+        self.assertIn("time_step.fraction", err)
+
+    def test_run_writes_snapshots_series_and_the_sidecar(self) -> None:
+        out = self.dir / "run.h5"
+        result = self.powderdem(
+            "run", self.scene_file(small_scenes.settle(end_time_s=1.0)), "--out", str(out),
+            "--set", "end_time_s=5e-4", "--set", "output.snapshot_interval_s=1e-4")
+        self.assertIn("steps/s", result.stderr)
+        self.assertIn("ETA", result.stderr)
+        self.assertIn("inserted 192 particles", result.stderr)
+        with h5py.File(out, "r") as f:
+            snapshots = sorted(f["snapshots"].keys())
+            self.assertEqual(len(snapshots), 6)  # t = 0, 1e-4, ..., 5e-4
+            last = f["snapshots"][snapshots[-1]]
+            self.assertAlmostEqual(float(last.attrs["time"]), 5e-4, delta=2e-7)
+            self.assertEqual(last["position"].shape, (192, 3))
+            self.assertEqual(last["position"].attrs["unit"], "m")
+            self.assertEqual(json.loads(f.attrs["scene"])["end_time_s"], 5e-4)
+            self.assertGreater(len(f["series"]["time"]), 5)
+        self.assertTrue(out.with_suffix(".xdmf").exists())
+
+    def test_a_restart_continues_bit_for_bit(self) -> None:
+        scene = self.scene_file(small_scenes.settle(end_time_s=1.0))
+        whole, first, second = (self.dir / name for name in ("whole.h5", "first.h5", "second.h5"))
+        checkpoint = self.dir / "half.h5"
+        self.powderdem("run", scene, "--out", str(whole), "--set", "end_time_s=6e-4")
+        self.powderdem("run", scene, "--out", str(first), "--set", "end_time_s=3e-4",
+                       "--checkpoint", str(checkpoint))
+        self.powderdem("run", "--restart", str(checkpoint), "--out", str(second),
+                       "--set", "end_time_s=6e-4")
+
+        def final_state(path: Path) -> tuple[float, np.ndarray, np.ndarray]:
+            with h5py.File(path, "r") as f:
+                last = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
+                return float(last.attrs["time"]), last["position"][:], last["velocity"][:]
+
+        t_whole, x_whole, v_whole = final_state(whole)
+        t_second, x_second, v_second = final_state(second)
+        self.assertEqual(t_whole, t_second)
+        self.assertEqual(x_whole.tobytes(), x_second.tobytes())
+        self.assertEqual(v_whole.tobytes(), v_second.tobytes())
+
+
+if __name__ == "__main__":
+    unittest.main()
