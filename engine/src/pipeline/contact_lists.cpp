@@ -53,7 +53,11 @@ std::uint64_t Simulation::Impl::sphere_key(int s) const {
 void Simulation::Impl::rebuild_contacts() {
   HistoryCarry carry;
   carry.collect(pair_keys, pair_history);
-  for (Eigen::Index i = 0; i < bodies.size(); ++i) box.wrap(bodies.position_m.col(i));
+  for (Eigen::Index i = 0; i < bodies.size(); ++i) {
+    // Binning needs finite coordinates; the periodic guard check may not have run yet.
+    if (!bodies.position_m.col(i).allFinite()) fail("non-finite position", bodies.id[i]);
+    box.wrap(bodies.position_m.col(i));
+  }
   gather();
   cells.find_pairs({spheres.position_m, spheres.radius_m, spheres.owner, box, skin_m + adhesion_reach_m}, pairs);
   pair_keys.resize(pairs.size());

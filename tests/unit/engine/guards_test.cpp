@@ -72,6 +72,23 @@ TEST(Guards, NonFiniteVelocityFailsNamingTheBody) {
   expect_stays_failed(simulation, failure);
 }
 
+// A list rebuild bins positions into cells, so it checks them itself rather than binning a NaN
+// before the periodic check comes round.
+TEST(Guards, NonFinitePositionFailsAtTheNextListRebuild) {
+  test::SceneBuilder scene = three_spheres_apart();
+  scene.config().guards.check_interval_steps = 1000;
+  scene.sphere(Vector3(0.0, 0.2e-3, 0.0),
+               Vector3(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0));
+  scene.sphere(Vector3(0.0, -0.2e-3, 0.0), Vector3(1.0, 0.0, 0.0));  // uses up the skin fast
+  Simulation simulation(scene.build());
+  const SimulationFailure failure = run_until_failure(simulation, 1000);
+  EXPECT_LT(simulation.step_index(), 1000);  // before the periodic check
+  expect_names_body_and_time(failure, 3, simulation);
+  EXPECT_TRUE(contains(failure.what(), "non-finite position"));
+  EXPECT_FALSE(contains(failure.what(), "or velocity")) << "the periodic check's message";
+  expect_stays_failed(simulation, failure);
+}
+
 TEST(Guards, RunawaySpeedFailsNamingTheBody) {
   test::SceneBuilder scene = three_spheres_apart();
   scene.sphere(Vector3(0.0, 0.2e-3, 0.0), Vector3(0.0, 0.0, 12.0));  // the bound is 10 m/s
