@@ -19,6 +19,13 @@ v1::Diagnostics to_proto(const Diagnostics& d) {
   out.set_removed_past_end(d.removed_past_end);
   out.set_removed_outside(d.removed_outside);
   out.set_neighbor_rebuilds(d.neighbor_rebuilds);
+  for (const WallLoad& load : d.wall_loads) {
+    v1::WallLoad& wall = *out.add_wall_loads();
+    wall.set_name(load.name);
+    wall.mutable_force_n()->set_x(load.force_n.x());
+    wall.mutable_force_n()->set_y(load.force_n.y());
+    wall.mutable_force_n()->set_z(load.force_n.z());
+  }
   return out;
 }
 

@@ -151,6 +151,9 @@ class ParameterTest(ServerTestCase):
         )
         blade_moved = after.diagnostics.blade_front_x_m - before.diagnostics.blade_front_x_m
         self.assertAlmostEqual(blade_moved, 0.5 * 400 * run.dt_s, delta=0.05 * 0.5 * 400 * run.dt_s)
+        # The loads on the walls come with the diagnostics: the pushed spheres resist the blade.
+        self.assertEqual(set(before.diagnostics.wall_loads), {"substrate", "blade"})
+        self.assertLess(before.diagnostics.wall_loads["blade"][0], 0.0)
 
     def test_set_several_parameters_all_or_nothing(self):
         run = self.client.create_run(small_scenes.settle())

@@ -255,6 +255,8 @@ def _jsonable(value: Any) -> Any:
         return {name: _jsonable(getattr(value, name)) for name in value._fields}
     if isinstance(value, (list, tuple)):
         return [_jsonable(v) for v in value]
+    if isinstance(value, dict):
+        return {key: _jsonable(v) for key, v in value.items()}
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value

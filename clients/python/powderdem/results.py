@@ -68,8 +68,9 @@ class RunInfo:
 
 
 @dataclass(frozen=True)
-class Diagnostics(_FromMessage):
-    """Scalar health and state figures of a run at one moment."""
+class Diagnostics:
+    """Health and state figures of a run at one moment. ``wall_loads`` maps each wall's name
+    ("substrate", a wall's, "blade") to the force [N] the bodies exert on it, as an array (3,)."""
 
     time_s: float
     step: int
@@ -84,6 +85,15 @@ class Diagnostics(_FromMessage):
     removed_past_end: int
     removed_outside: int
     neighbor_rebuilds: int
+    wall_loads: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+
+    @classmethod
+    def from_proto(cls, message: Any) -> "Diagnostics":
+        loads = {
+            load.name: np.array([load.force_n.x, load.force_n.y, load.force_n.z])
+            for load in message.wall_loads
+        }
+        return _copy_fields(cls, message, wall_loads=loads)
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,12 @@ struct InsertionReport {
   std::vector<Entry> entries;
 };
 
+// The force the bodies exert on one wall, summed over its contacts of the last force evaluation.
+struct WallLoad {
+  std::string name;  // the plane's name ("substrate", ...) or "blade"
+  Vector3 force_n = Vector3::Zero();
+};
+
 struct Diagnostics {
   double time_s = 0.0;
   std::int64_t step = 0;
@@ -43,6 +49,7 @@ struct Diagnostics {
   std::int64_t removed_past_end = 0;  // centres beyond Domain::removal_x_m
   std::int64_t removed_outside = 0;   // centres outside the non-periodic faces of the box
   std::int64_t neighbor_rebuilds = 0;
+  std::vector<WallLoad> wall_loads;  // the planes in scene order, then the blade
 };
 
 // Everything needed to continue a run bit for bit, as named flat arrays.

@@ -67,7 +67,11 @@ struct RunFile::Impl {
   std::filesystem::path xdmf_path;
   Handle file;
   Handle snapshots;
+  Handle series_group;
   std::array<Handle, kSeriesColumns.size()> series;
+  // <wall>_force_x, _y, _z: the load on each wall, created with the first row (the walls are
+  // those of the run, fixed while it lasts).
+  std::vector<std::array<Handle, 3>> wall_force;
   Handle string_type;
   Handle event_time;
   Handle event_kind;
@@ -84,7 +88,7 @@ struct RunFile::Impl {
     snapshots = hdf5::create_group(file.get(), "snapshots");
     hdf5::create_group(file.get(), "xdmf");
 
-    const Handle series_group = hdf5::create_group(file.get(), "series");
+    series_group = hdf5::create_group(file.get(), "series");
     for (std::size_t c = 0; c < kSeriesColumns.size(); ++c) {
       const SeriesColumn& column = kSeriesColumns[c];
       const hid_t type = std::visit(
@@ -147,6 +151,18 @@ struct RunFile::Impl {
             hdf5::append_row(series[c].get(), hdf5::memory_type<T>(), &(d.*member));
           },
           kSeriesColumns[c].field);
+    }
+    for (std::size_t w = wall_force.size(); w < d.wall_loads.size(); ++w) {
+      std::array<Handle, 3>& columns = wall_force.emplace_back();
+      for (int axis = 0; axis < 3; ++axis) {
+        const std::string name = d.wall_loads[w].name + "_force_" + "xyz"[axis];
+        columns[axis] = create_column(series_group.get(), name.c_str(), hdf5::file_type<double>(), "N");
+      }
+    }
+    for (std::size_t w = 0; w < d.wall_loads.size(); ++w) {
+      for (int axis = 0; axis < 3; ++axis) {
+        hdf5::append_row(wall_force[w][axis].get(), hdf5::memory_type<double>(), &d.wall_loads[w].force_n[axis]);
+      }
     }
     flush();
   }

@@ -22,6 +22,7 @@ void Simulation::Impl::compute_forces_with() {
   spheres.force_n.setZero();
   spheres.torque_n_m.setZero();
   contact_count = 0;
+  wall_force_n.assign(config.planes.size() + (config.blade ? 1 : 0), Vector3::Zero());
   max_overlap_ratio = 0.0;
   max_overlap_body = -1;
   const double extra_reach = Law::adhesion ? adhesion_reach_m : 0.0;
@@ -88,6 +89,7 @@ void Simulation::Impl::compute_forces_with() {
     if (!Law::evaluate(geometry, pair_table(wall_material, spheres.material[s]), settings, history, result)) continue;
     spheres.force_n.col(s) += result.force_on_b_n;
     spheres.torque_n_m.col(s) += arm.cross(result.force_on_b_n);
+    wall_force_n[w] -= result.force_on_b_n;
     note_contact(overlap, r, s);
   }
   reduce_onto_bodies();

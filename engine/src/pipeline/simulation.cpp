@@ -140,6 +140,9 @@ Diagnostics Simulation::diagnostics() const {
   d.removed_past_end = s.removed_past_end;
   d.removed_outside = s.removed_outside;
   d.neighbor_rebuilds = s.rebuilds;
+  for (std::size_t w = 0; w < s.wall_force_n.size(); ++w) {
+    d.wall_loads.push_back({w < s.config.planes.size() ? s.config.planes[w].name : "blade", s.wall_force_n[w]});
+  }
   return d;
 }
 

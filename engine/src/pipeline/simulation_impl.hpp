@@ -62,6 +62,7 @@ struct Simulation::Impl {
   std::int64_t removed_outside = 0;
   std::int64_t rebuilds = 0;
   std::int64_t contact_count = 0;
+  std::vector<Vector3> wall_force_n;  // on each wall (planes, then the blade), last evaluation
   double max_overlap_ratio = 0.0;
   std::int64_t max_overlap_body = -1;
   std::string failure;

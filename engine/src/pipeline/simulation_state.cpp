@@ -79,6 +79,7 @@ void archive_state(Archive& archive, Run& run) {
   archive.field("removed_outside", run.removed_outside);
   archive.field("rebuilds", run.rebuilds);
   archive.field("contact_count", run.contact_count);
+  archive.field("wall_force_n", run.wall_force_n);
   archive.field("max_overlap_ratio", run.max_overlap_ratio);
   archive.field("max_overlap_body", run.max_overlap_body);
 }

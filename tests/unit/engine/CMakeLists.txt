@@ -1,3 +1,3 @@
 powderdem_add_gtest(engine_tests LABELS unit
-  SOURCES removal_test.cpp guards_test.cpp contact_law_selection_test.cpp
+  SOURCES removal_test.cpp guards_test.cpp contact_law_selection_test.cpp wall_load_test.cpp
   LIBS powderdem_engine_internal)

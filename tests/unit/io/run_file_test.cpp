@@ -163,6 +163,15 @@ TEST(RunFile, WritesSnapshotsSeriesAndEventsThatReadBack) {
     EXPECT_EQ(contacts[k], rows[k].contact_count);
   }
   EXPECT_GT(contacts[0], 0);
+  // One load column per axis for each wall (the substrate here), in newtons.
+  ASSERT_EQ(rows[0].wall_loads.size(), 1u);
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::string dataset = std::string("/series/substrate_force_") + "xyz"[axis];
+    EXPECT_EQ(string_attribute(file.get(), dataset, "unit"), "N");
+    const auto load = read<double>(file.get(), dataset);
+    ASSERT_EQ(load.size(), 3u);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(load[k], rows[k].wall_loads[0].force_n[axis]);
+  }
 
   EXPECT_EQ(read<double>(file.get(), "/events/time"), std::vector<double>{sim.time_s()});
   EXPECT_EQ(testing::read_strings(file.get(), "/events/kind"),
