@@ -4,6 +4,7 @@
 // reduced onto the owning body, so clumps slot in without changing the contact loops.
 
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -39,6 +40,29 @@ struct BodyArrays {
     temperature_k.conservativeResize(n);
     first_sphere.resize(n);
     sphere_count.resize(n);
+  }
+  // The bodies at `order`, in that order: a subset when bodies leave, a permutation when they are
+  // re-sorted. first_sphere still indexes the old sphere arrays; the caller renumbers it.
+  BodyArrays select(const std::vector<std::int32_t>& order) const {
+    auto pick = [&order](const auto& values) {
+      std::decay_t<decltype(values)> picked(order.size());
+      for (std::size_t k = 0; k < order.size(); ++k) picked[k] = values[order[k]];
+      return picked;
+    };
+    BodyArrays out;
+    out.id = pick(id);
+    out.population = pick(population);
+    out.position_m = position_m(Eigen::all, order);
+    out.velocity_m_per_s = velocity_m_per_s(Eigen::all, order);
+    out.angular_velocity_rad_per_s = angular_velocity_rad_per_s(Eigen::all, order);
+    out.force_n = force_n(Eigen::all, order);
+    out.torque_n_m = torque_n_m(Eigen::all, order);
+    out.mass_kg = mass_kg(order);
+    out.moment_of_inertia_kg_m2 = moment_of_inertia_kg_m2(order);
+    out.temperature_k = temperature_k(order);
+    out.first_sphere = pick(first_sphere);
+    out.sphere_count = pick(sphere_count);
+    return out;
   }
 };
 

@@ -14,6 +14,9 @@ class CellList {
   // Positions must have been wrapped into the box along its periodic axes.
   void find_pairs(const PairQuery& query, SpherePairs& out);
 
+  // The spheres of the last search cell by cell, in the order the search visits the cells.
+  const std::vector<std::int32_t>& traversal_order() const { return sorted_; }
+
  private:
   std::array<int, 3> cell_of(const Vector3& position) const;
   int flat(const std::array<int, 3>& cell) const { return (cell[2] * dims_[1] + cell[1]) * dims_[0] + cell[0]; }

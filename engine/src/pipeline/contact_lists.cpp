@@ -26,6 +26,12 @@ class HistoryCarry {
   std::vector<std::pair<ContactKey, ContactHistory>> entries_;
 };
 
+// Bodies are re-sorted into the cell list's traversal order (cell by cell, x fastest), so the pair
+// loop walks memory nearly in sequence. That pays only where the arrays outgrow the caches: small
+// scenes keep their insertion order.
+constexpr Eigen::Index kSortFromBodies = 1024;
+constexpr std::int64_t kSortEveryRebuilds = 20;
+
 }  // namespace
 
 bool Simulation::Impl::needs_rebuild() const {
@@ -59,7 +65,20 @@ void Simulation::Impl::rebuild_contacts() {
     box.wrap(bodies.position_m.col(i));
   }
   gather();
-  cells.find_pairs({spheres.position_m, spheres.radius_m, spheres.owner, box, skin_m + adhesion_reach_m}, pairs);
+  const neighbor::PairQuery query{spheres.position_m, spheres.radius_m, spheres.owner, box, skin_m + adhesion_reach_m};
+  cells.find_pairs(query, pairs);
+  if (bodies.size() >= kSortFromBodies && rebuilds % kSortEveryRebuilds == 0) {
+    std::vector<std::int32_t> order;
+    std::vector<char> placed(bodies.size(), 0);
+    for (const std::int32_t s : cells.traversal_order()) {
+      const std::int32_t owner = spheres.owner[s];
+      if (!placed[owner]) order.push_back(owner);
+      placed[owner] = 1;
+    }
+    reorder_bodies(order);
+    gather();
+    cells.find_pairs(query, pairs);
+  }
   pair_keys.resize(pairs.size());
   pair_history.resize(pairs.size());
   for (std::size_t k = 0; k < pairs.size(); ++k) {

@@ -86,7 +86,8 @@ struct Simulation::Impl {
   void gather();
   bool escaped(Eigen::Index body, bool& past_end) const;
   void remove_escaped();
-  void remove_bodies(const std::vector<char>& leaving);
+  // Keeps the bodies at `order`, in that order, and their spheres; the lists go stale.
+  void reorder_bodies(const std::vector<std::int32_t>& order);
   [[noreturn]] void fail(const std::string& what, std::int64_t body);
   void check_overlap();
   void check_state();

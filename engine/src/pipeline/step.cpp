@@ -1,6 +1,7 @@
 #include "pipeline/simulation_impl.hpp"
 
 #include <algorithm>
+#include <numeric>
 #include <cmath>
 #include <sstream>
 
@@ -70,48 +71,43 @@ bool Simulation::Impl::escaped(Eigen::Index body, bool& past_end) const {
 }
 
 void Simulation::Impl::remove_escaped() {
-  std::vector<char> leaving;  // allocated only on the rare step that loses a body
-  for (Eigen::Index i = 0; i < bodies.size(); ++i) {
-    bool past_end = false;
-    if (!escaped(i, past_end)) continue;
-    if (leaving.empty()) leaving.assign(bodies.size(), 0);
-    leaving[i] = 1;
-    ++(past_end ? removed_past_end : removed_outside);
+  // Most steps lose nothing: look first, and list the bodies that stay only when one leaves.
+  Eigen::Index first_leaving = 0;
+  bool past_end = false;
+  while (first_leaving < bodies.size() && !escaped(first_leaving, past_end)) ++first_leaving;
+  if (first_leaving == bodies.size()) return;
+  std::vector<std::int32_t> kept(first_leaving);
+  std::iota(kept.begin(), kept.end(), 0);
+  for (Eigen::Index i = first_leaving; i < bodies.size(); ++i) {
+    if (escaped(i, past_end)) {
+      ++(past_end ? removed_past_end : removed_outside);
+    } else {
+      kept.push_back(static_cast<std::int32_t>(i));
+    }
   }
-  if (!leaving.empty()) remove_bodies(leaving);
+  reorder_bodies(kept);
 }
 
-void Simulation::Impl::remove_bodies(const std::vector<char>& leaving) {
-  Eigen::Index kept = 0;
-  std::vector<std::int32_t> sphere_owner;
-  std::vector<std::int32_t> sphere_material;
-  std::vector<double> sphere_radius;
-  for (Eigen::Index i = 0; i < bodies.size(); ++i) {
-    if (leaving[i]) continue;
-    bodies.id[kept] = bodies.id[i];
-    bodies.population[kept] = bodies.population[i];
-    bodies.position_m.col(kept) = bodies.position_m.col(i);
-    bodies.velocity_m_per_s.col(kept) = bodies.velocity_m_per_s.col(i);
-    bodies.angular_velocity_rad_per_s.col(kept) = bodies.angular_velocity_rad_per_s.col(i);
-    bodies.force_n.col(kept) = bodies.force_n.col(i);
-    bodies.torque_n_m.col(kept) = bodies.torque_n_m.col(i);
-    bodies.mass_kg[kept] = bodies.mass_kg[i];
-    bodies.moment_of_inertia_kg_m2[kept] = bodies.moment_of_inertia_kg_m2[i];
-    bodies.temperature_k[kept] = bodies.temperature_k[i];
-    const int first = bodies.first_sphere[i];
-    bodies.first_sphere[kept] = static_cast<std::int32_t>(sphere_owner.size());
-    bodies.sphere_count[kept] = bodies.sphere_count[i];
-    for (int s = first; s < first + bodies.sphere_count[i]; ++s) {
-      sphere_owner.push_back(static_cast<std::int32_t>(kept));
-      sphere_material.push_back(spheres.material[s]);
-      sphere_radius.push_back(spheres.radius_m[s]);
-    }
-    ++kept;
+void Simulation::Impl::reorder_bodies(const std::vector<std::int32_t>& order) {
+  BodyArrays next = bodies.select(order);
+  std::vector<std::int32_t> sphere_order;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::int32_t first = next.first_sphere[k];
+    next.first_sphere[k] = static_cast<std::int32_t>(sphere_order.size());
+    for (std::int32_t s = first; s < first + next.sphere_count[k]; ++s) sphere_order.push_back(s);
   }
-  bodies.resize(kept);
-  spheres.owner = std::move(sphere_owner);
-  spheres.material = std::move(sphere_material);
-  spheres.radius_m = Eigen::Map<Eigen::VectorXd>(sphere_radius.data(), static_cast<Eigen::Index>(sphere_radius.size()));
+  std::vector<std::int32_t> owner(sphere_order.size());
+  std::vector<std::int32_t> material(sphere_order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    for (std::int32_t s = next.first_sphere[k]; s < next.first_sphere[k] + next.sphere_count[k]; ++s) {
+      owner[s] = static_cast<std::int32_t>(k);
+      material[s] = spheres.material[sphere_order[s]];
+    }
+  }
+  spheres.radius_m = Eigen::VectorXd(spheres.radius_m(sphere_order));
+  spheres.owner = std::move(owner);
+  spheres.material = std::move(material);
+  bodies = std::move(next);
   resize_sphere_work();
   // Sphere indices changed: the lists must be rebuilt before the next force evaluation.
   lists_stale = true;
