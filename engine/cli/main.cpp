@@ -90,11 +90,16 @@ v1::Scene load_scene(const std::string& name_or_path) {
   return scene::load_scene_file(scene::find_bundled_scene(name_or_path));
 }
 
-void apply_assignments(v1::Scene& s, const std::vector<std::string>& assignments) {
+// `runtime_only`: a restart may change only what SetParameter may change mid-run.
+void apply_assignments(v1::Scene& s, const std::vector<std::string>& assignments, bool runtime_only) {
   for (const std::string& assignment : assignments) {
     const auto equals = assignment.find('=');
     if (equals == std::string::npos) throw UsageError("--set expects field.path=value, got '" + assignment + "'");
-    scene::set_scene_field_text(s, assignment.substr(0, equals), assignment.substr(equals + 1));
+    const std::string path = assignment.substr(0, equals);
+    if (runtime_only && !scene::is_runtime_parameter(path)) {
+      throw ConfigError(path, "cannot change when restarting from a checkpoint");
+    }
+    scene::set_scene_field_text(s, path, assignment.substr(equals + 1));
   }
 }
 
@@ -112,7 +117,7 @@ std::string format_duration(double seconds) {
 
 int validate(const Arguments& args) {
   v1::Scene s = load_scene(args.scene);
-  apply_assignments(s, args.assignments);
+  apply_assignments(s, args.assignments, false);
   const scene::ResolvedScene resolved = scene::resolve_scene(s);
   const SimulationConfig& c = resolved.config;
   const TimeStepEstimate dt = estimate_time_step(c);
@@ -174,11 +179,14 @@ int run(const Arguments& args) {
   } else {
     s = load_scene(args.scene);
   }
-  apply_assignments(s, args.assignments);
+  // A restart continues the checkpoint's own scene; changes then go in as a mid-run update would.
+  const SimulationConfig saved_config = restart ? scene::resolve_scene(s).config : SimulationConfig{};
+  apply_assignments(s, args.assignments, restart.has_value());
   const scene::ResolvedScene resolved = scene::resolve_scene(s);
   const std::string scene_json = scene::scene_to_json(s);
 
-  Simulation sim = restart ? Simulation(resolved.config, restart->state) : Simulation(resolved.config);
+  Simulation sim = restart ? Simulation(saved_config, restart->state) : Simulation(resolved.config);
+  if (restart) sim.update_parameters(resolved.config);
   for (const InsertionReport::Entry& e : sim.insertion_report().entries) {
     std::fprintf(stderr, "inserted %lld particles (%s, %.4g mm^3): %s\n", static_cast<long long>(e.placed),
                  e.kind.c_str(), e.volume_m3 * 1e9, e.outcome.c_str());

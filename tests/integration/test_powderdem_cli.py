@@ -97,6 +97,11 @@ class PowderdemCliTest(unittest.TestCase):
                 last = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
                 return float(last.attrs["time"]), last["position"][:], last["velocity"][:]
 
+        # A restart continues its checkpoint's scene: only run-time parameters may change.
+        err = self.powderdem("run", "--restart", str(checkpoint), "--out", str(self.dir / "no.h5"),
+                             "--set", "skin_m=1e-6", status=2).stderr
+        self.assertIn("skin_m: cannot change when restarting", err)
+
         t_whole, x_whole, v_whole = final_state(whole)
         t_second, x_second, v_second = final_state(second)
         self.assertEqual(t_whole, t_second)

@@ -1,6 +1,7 @@
 #include "powderdem/simulation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "pipeline/simulation_impl.hpp"
@@ -83,8 +84,7 @@ void Simulation::Impl::resize_sphere_work() {
 }
 
 void Simulation::Impl::start() {
-  gather();
-  rebuild_contacts();
+  rebuild_contacts();  // gathers the sphere state itself
   (this->*compute_forces)();
   check_overlap();
 }
@@ -176,11 +176,21 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
       throw ConfigError("populations[" + std::to_string(p) + "]", "a population's size and material cannot change during a run");
     }
   }
+  // The lists depend on the skin, the adhesive reach and the blade's shape; a change to anything
+  // else (end time, cadence, friction, ...) leaves them, and the run's summation order, alone.
+  const double skin_before = impl_->skin_m;
+  const double reach_before = impl_->adhesion_reach_m;
+  auto blade_shape = [](const std::optional<Blade>& b) {
+    return b ? std::array<double, 3>{b->gap_m, b->thickness_m, b->height_m} : std::array<double, 3>{};
+  };
+  const bool blade_reshaped = blade_shape(updated.blade) != blade_shape(current.blade);
   SimulationConfig next = updated;
   next.insertions = current.insertions;  // already carried out
   impl_->config = std::move(next);
   impl_->derive_parameters();
-  impl_->lists_stale = true;  // walls or reach may have moved: rebuild next step
+  if (blade_reshaped || impl_->skin_m != skin_before || impl_->adhesion_reach_m != reach_before) {
+    impl_->lists_stale = true;
+  }
 }
 
 StateArchive Simulation::save_state() const { return impl_->save(); }

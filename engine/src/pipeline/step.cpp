@@ -1,8 +1,8 @@
 #include "pipeline/simulation_impl.hpp"
 
 #include <algorithm>
-#include <numeric>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 
 #include "powderdem/errors.hpp"
@@ -90,20 +90,18 @@ void Simulation::Impl::remove_escaped() {
 
 void Simulation::Impl::reorder_bodies(const std::vector<std::int32_t>& order) {
   BodyArrays next = bodies.select(order);
-  std::vector<std::int32_t> sphere_order;
+  std::vector<std::int32_t> sphere_order;  // old index of each sphere, in the new order
+  std::vector<std::int32_t> owner;
   for (std::size_t k = 0; k < order.size(); ++k) {
     const std::int32_t first = next.first_sphere[k];
     next.first_sphere[k] = static_cast<std::int32_t>(sphere_order.size());
-    for (std::int32_t s = first; s < first + next.sphere_count[k]; ++s) sphere_order.push_back(s);
-  }
-  std::vector<std::int32_t> owner(sphere_order.size());
-  std::vector<std::int32_t> material(sphere_order.size());
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    for (std::int32_t s = next.first_sphere[k]; s < next.first_sphere[k] + next.sphere_count[k]; ++s) {
-      owner[s] = static_cast<std::int32_t>(k);
-      material[s] = spheres.material[sphere_order[s]];
+    for (std::int32_t s = first; s < first + next.sphere_count[k]; ++s) {
+      sphere_order.push_back(s);
+      owner.push_back(static_cast<std::int32_t>(k));
     }
   }
+  std::vector<std::int32_t> material(sphere_order.size());
+  for (std::size_t s = 0; s < sphere_order.size(); ++s) material[s] = spheres.material[sphere_order[s]];
   spheres.radius_m = Eigen::VectorXd(spheres.radius_m(sphere_order));
   spheres.owner = std::move(owner);
   spheres.material = std::move(material);
