@@ -5,8 +5,8 @@ Starts powderdemd on loopback (free ports, data directory OUT/data), creates a r
 scene through the Python client, steps it to its end time while printing progress and the mean
 powder temperature received on the stream, then writes a figure and stops the server. Left in
 OUT: data/runs/main/run.h5 (+ run.xdmf for ParaView), data/runs/main/checkpoints/end.h5,
-spread.png, and the server's log data/powderdemd.log. OUT is emptied first, so the job can be
-run again.
+spread.png, and the server's log data/powderdemd.log. What an earlier job left there (OUT/data,
+OUT/spread.png) is removed first, so the job can be run again; nothing else in OUT is touched.
 
     /usr/bin/python3 scripts/main_job.py --build build --out out/main [--scene spread-spheres]
         [--set path=value]...
@@ -25,14 +25,14 @@ REPO = Path(__file__).resolve().parents[1]
 RUN_ID = "main"
 
 
-def parse_arguments() -> argparse.Namespace:
+def parse_arguments() -> tuple[argparse.ArgumentParser, argparse.Namespace]:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--build", type=Path, default=REPO / "build", help="the CMake build directory")
     parser.add_argument("--out", type=Path, default=REPO / "out" / "main", help="where results go")
     parser.add_argument("--scene", default="spread-spheres", help="a bundled scene's name")
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                         help="override a scene field, like powderdem run --set")
-    return parser.parse_args()
+    return parser, parser.parse_args()
 
 
 class TemperatureMonitor(threading.Thread):
@@ -113,7 +113,7 @@ def write_figure(run_file: Path, monitor: TemperatureMonitor, figure: Path) -> N
 
 
 def main() -> int:
-    args = parse_arguments()
+    parser, args = parse_arguments()
     sys.path[:0] = [str(args.build / "python"), str(REPO / "clients" / "python")]
     import powderdem
     from powderdem.cli import parse_assignment
@@ -123,8 +123,12 @@ def main() -> int:
     if not binary.exists():
         print(f"main job: {binary} is missing; build first (scripts/dev build)", file=sys.stderr)
         return 2
-    shutil.rmtree(args.out, ignore_errors=True)
-    overrides = dict(parse_assignment(text) for text in args.set)
+    try:
+        overrides = dict(parse_assignment(text) for text in args.set)
+    except argparse.ArgumentTypeError as error:
+        parser.error(str(error))
+    shutil.rmtree(args.out / "data", ignore_errors=True)
+    (args.out / "spread.png").unlink(missing_ok=True)
 
     with LocalServer(binary, args.out / "data", scene_dir=REPO / "scenes") as server:
         print(f"powderdemd running (pid {server.process.pid}), requests on {server.info.endpoint}, "

@@ -19,19 +19,12 @@ namespace {
 fs::path bundled_scene_path(const RouterServices& services, const std::string& name) {
   const std::string field = "create_run.bundled_scene";
   require_identifier(name, field);
-  if (services.config.scene_dir.empty()) {
-    try {
-      return scene::find_bundled_scene(name);
-    } catch (const ConfigError& e) {
-      throw_status(v1::STATUS_CODE_NOT_FOUND, field, e.what());
-    }
+  try {
+    return services.config.scene_dir.empty() ? scene::find_bundled_scene(name)
+                                             : scene::find_bundled_scene(name, services.config.scene_dir);
+  } catch (const ConfigError& e) {
+    throw_status(v1::STATUS_CODE_NOT_FOUND, field, e.what());
   }
-  const fs::path path = services.config.scene_dir / (name + ".json");
-  if (!fs::is_regular_file(path)) {
-    throw_status(v1::STATUS_CODE_NOT_FOUND, field,
-                 "no bundled scene '" + name + "' in " + services.config.scene_dir.string());
-  }
-  return path;
 }
 
 v1::Scene source_scene(const RouterServices& services, v1::CreateRunRequest& create) {

@@ -12,7 +12,7 @@ import zmq
 
 import powderdem
 import small_scenes
-from free_port import free_endpoint, free_port
+from free_port import free_endpoint
 from server_fixture import ServerProcess, find_binary
 
 
@@ -195,7 +195,7 @@ class BindingTest(unittest.TestCase):
 
     def test_endpoint_in_use_exits_with_a_reason(self):
         with socket.socket() as taken:
-            taken.bind(("127.0.0.1", free_port()))
+            taken.bind(("127.0.0.1", 0))
             taken.listen()
             endpoint = "tcp://127.0.0.1:%d" % taken.getsockname()[1]
             reason = self.refused("--bind", endpoint, "--pub", "tcp://127.0.0.1:*", status=1)

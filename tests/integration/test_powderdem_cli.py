@@ -17,8 +17,7 @@ import h5py
 import numpy as np
 
 import small_scenes
-
-REPO_ROOT = Path(__file__).resolve().parents[2]
+from server_fixture import REPO_ROOT
 
 
 def binary() -> str:
@@ -30,8 +29,9 @@ def binary() -> str:
 
 class PowderdemCliTest(unittest.TestCase):
     def setUp(self) -> None:
-        self.dir = Path(tempfile.mkdtemp(prefix="powderdem-cli-"))
-        self.addCleanup(lambda: subprocess.run(["rm", "-rf", str(self.dir)], check=False))
+        temporary = tempfile.TemporaryDirectory(prefix="powderdem-cli-")
+        self.addCleanup(temporary.cleanup)
+        self.dir = Path(temporary.name)
 
     def powderdem(self, *args: str, status: int = 0) -> subprocess.CompletedProcess:
         result = subprocess.run([binary(), *args], capture_output=True, text=True, timeout=120)

@@ -182,20 +182,15 @@ class MalformedMessagesTest(RobustnessTestCase):
     def test_oversized_messages(self):
         self.raw.send(b"\x0a" + random.Random(3).randbytes(MAX_MESSAGE_BYTES + 1000))
         self.assert_error(self.raw.receive(timeout_s=5), service_pb2.STATUS_CODE_RESOURCE_EXHAUSTED)
-        # A well-formed CreateRun too big to accept: thousands of explicit particles.
-        particles = [
-            {
-                "population": "pa12",
-                "position_m": {"x": 1e-4, "y": 5e-5, "z": 5e-5 + i * 1e-9},
-                "radius_m": 15e-6,
-            }
-            for i in range(8000)
-        ]
+        # A well-formed CreateRun too big to accept, and small in particles (the particle limit
+        # would refuse it too): a long description. Refused unread, so without a request id.
         scene = small_scenes.with_changes(
-            small_scenes.settle(), insertions=[{"explicit_list": {"particles": particles}}]
+            small_scenes.settle(), description="x" * (MAX_MESSAGE_BYTES + 1000)
         )
-        with self.assertRaises(powderdem.ResourceExhausted):
+        with self.assertRaises(powderdem.ResourceExhausted) as caught:
             self.client.create_run(scene)
+        self.assertIn("--max-message-bytes", caught.exception.message)
+        self.assertEqual(caught.exception.request_id, "")
         self.assert_server_healthy()
 
     def test_unknown_and_missing_commands(self):

@@ -77,7 +77,9 @@ def main() -> int:
         print(file=sys.stderr)
         wall_s = time.monotonic() - began
         if final.state == "FAILED":
+            # The server keeps a failed run queryable but will not checkpoint it.
             print(f"run failed: {final.failure}")
+            return 1
         saved = client.checkpoint(run.run_id, args.checkpoint)
         diagnostics = client.query(run.run_id).diagnostics
 
@@ -103,7 +105,7 @@ def main() -> int:
             describe_hdf5(output)
     else:
         print(f"run file  {final.output_file} (in the server's data directory)")
-    return 1 if final.state == "FAILED" else 0
+    return 0
 
 
 if __name__ == "__main__":

@@ -55,8 +55,8 @@ def _candidate_dirs() -> Iterator[Path]:
 def _load() -> tuple[ModuleType, ...]:
     try:
         return _import_all()
-    except ImportError:
-        pass
+    except ImportError as error:
+        first_error = error
     for directory in _candidate_dirs():
         package_dir = directory / "powderdem"
         if not (package_dir / "v1" / "service_pb2.py").is_file():
@@ -64,7 +64,7 @@ def _load() -> tuple[ModuleType, ...]:
         powderdem.__path__.append(str(package_dir))
         return _import_all()
     env = os.environ.get("POWDERDEM_PROTO_PATH") or "(unset)"
-    raise ImportError(_BUILD_HINT.format(repo=_REPO_ROOT, env=env))
+    raise ImportError(_BUILD_HINT.format(repo=_REPO_ROOT, env=env)) from first_error
 
 
 scene_pb2, service_pb2, stream_pb2 = _load()

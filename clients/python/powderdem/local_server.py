@@ -2,8 +2,9 @@
 
 The server binds loopback ephemeral ports (``tcp://127.0.0.1:*``) unless told otherwise and is
 ready once it has written ``connection.json`` into its data directory. Stopping is SIGTERM, then
-SIGKILL after a timeout; ``atexit`` and the parent-death signal make sure no server outlives the
-Python process that started it, however that process ends.
+SIGKILL after a timeout; ``atexit`` stops servers left running when Python exits, and where
+util-linux ``setpriv`` is on PATH the server also gets SIGTERM when the Python *thread* that
+started it ends, however it ends (so start servers from a thread that lives as long as they should).
 
     with LocalServer("build/server/powderdemd", "out/data") as server:
         client = server.client()
@@ -12,20 +13,18 @@ Python process that started it, however that process ends.
 from __future__ import annotations
 
 import atexit
-import json
-import os
 import shutil
 import subprocess
 import time
 import weakref
 from pathlib import Path
-from typing import Callable, Optional, TypeVar, Union
+from typing import Callable, Optional, TypeVar
 
 from powderdem.client import Client
-from powderdem.connection import ConnectionInfo
+from powderdem.connection import ConnectionInfo, PathLike
+from powderdem.errors import TimeoutError
 
 LOOPBACK_ANY_PORT = "tcp://127.0.0.1:*"
-PathLike = Union[str, os.PathLike]
 T = TypeVar("T")
 _LIVE: "weakref.WeakSet[LocalServer]" = weakref.WeakSet()
 
@@ -115,6 +114,9 @@ class LocalServer:
         _LIVE.add(self)
         try:
             self.info = poll_until(self._ready, timeout_s, what=f"{self.connection_file}")
+        except AssertionError as timeout:
+            self.stop()
+            raise TimeoutError(f"powderdemd did not start: {timeout}\n{self.log_tail()}") from None
         except BaseException:
             self.stop()
             raise
@@ -127,12 +129,10 @@ class LocalServer:
                 f"{self.log_tail()}"
             )
         try:
-            data = json.loads(self.connection_file.read_text())
+            info = ConnectionInfo.load(self.connection_file)
         except (OSError, ValueError):  # not written yet, or half written
             return None
-        if int(data.get("pid", self.process.pid)) != self.process.pid:
-            return None
-        return ConnectionInfo.load(self.connection_file)
+        return info if info.pid in (0, self.process.pid) else None
 
     @property
     def running(self) -> bool:

@@ -292,7 +292,12 @@ class StreamTest(unittest.TestCase):
             )  # another topic: filtered
             for seq in (1, 2, 5, 6):
                 publisher.send_multipart(self.frame(seq))
-            got = [next(frames) for _ in range(4)]
+            # A warm-up frame may still arrive late: seq 0 is never one of the frames counted.
+            got = []
+            while len(got) < 4:
+                frame = next(frames)
+                if frame.seq:
+                    got.append(frame)
         self.assertEqual([f.seq for f in got], [1, 2, 5, 6])
         self.assertEqual([f.dropped for f in got], [0, 0, 2, 0])
         self.assertEqual(frames.dropped, 2)

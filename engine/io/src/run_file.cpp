@@ -202,10 +202,6 @@ void RunFile::record_event(double time_s, std::string_view kind, std::string_vie
   hdf5::about_file(impl_->path, [&] { impl_->record_event(time_s, kind, text); });
 }
 
-void RunFile::flush() {
-  hdf5::about_file(impl_->path, [&] { impl_->flush(); });
-}
-
 const std::filesystem::path& RunFile::path() const { return impl_->path; }
 std::int64_t RunFile::snapshot_count() const {
   return static_cast<std::int64_t>(impl_->grids.size());

@@ -12,13 +12,12 @@ std::filesystem::path bundled_scene_dir() {
   return POWDERDEM_SOURCE_SCENE_DIR;
 }
 
-std::filesystem::path find_bundled_scene(std::string_view name) {
+std::filesystem::path find_bundled_scene(std::string_view name, const std::filesystem::path& dir) {
   // A name, not a path: a client of the server must not reach files outside the directory.
   if (name.empty() || name.find('/') != std::string_view::npos || name.find('\\') != std::string_view::npos ||
       name.find("..") != std::string_view::npos) {
     throw ConfigError("scene", "'" + std::string(name) + "' is not a bundled scene name (no paths)");
   }
-  const std::filesystem::path dir = bundled_scene_dir();
   const std::filesystem::path file = dir / (std::string(name) + ".json");
   std::error_code error;
   if (std::filesystem::is_regular_file(file, error)) return file;

@@ -45,18 +45,6 @@ void fill_reference(std::string& reference, const std::string& first) {
   if (reference.empty()) reference = first;
 }
 
-// Mean of the populations' mean diameters, per material name.
-std::map<std::string, double> mean_diameters(const v1::Scene& s) {
-  std::map<std::string, std::pair<double, int>> sums;
-  for (const v1::Population& p : s.populations()) {
-    auto& [sum, count] = sums[p.material()];
-    sum += 0.5 * (p.diameter_min_m() + p.diameter_max_m());
-    ++count;
-  }
-  std::map<std::string, double> means;
-  for (const auto& [name, sum_count] : sums) means[name] = sum_count.first / sum_count.second;
-  return means;
-}
 
 void fill_insertion(v1::Insertion& insertion, const std::map<std::string, double>& population_temperature_k,
                     const std::string& first_population) {
@@ -91,6 +79,17 @@ void fill_insertion(v1::Insertion& insertion, const std::map<std::string, double
 
 }  // namespace
 
+double reference_diameter_m(const v1::Scene& scene, const std::string& material) {
+  double sum_m = 0.0;
+  int count = 0;
+  for (const v1::Population& p : scene.populations()) {
+    if (p.material() != material) continue;
+    sum_m += 0.5 * (p.diameter_min_m() + p.diameter_max_m());
+    ++count;
+  }
+  return count > 0 ? sum_m / count : table1_d50_m;
+}
+
 v1::Scene with_defaults(const v1::Scene& scene) {
   v1::Scene s = scene;
   const SimulationConfig engine_defaults;
@@ -122,11 +121,9 @@ v1::Scene with_defaults(const v1::Scene& scene) {
   }
   const std::string first_population = s.populations().empty() ? std::string() : s.populations(0).name();
 
-  const auto diameters = mean_diameters(s);
   for (v1::Material& m : *s.mutable_materials()) {
     if (!m.has_restitution() || m.restitution().has_reference_diameter_m()) continue;
-    const auto mean = diameters.find(m.name());
-    m.mutable_restitution()->set_reference_diameter_m(mean != diameters.end() ? mean->second : table1_d50_m);
+    m.mutable_restitution()->set_reference_diameter_m(reference_diameter_m(s, m.name()));
   }
 
   v1::Models& models = *s.mutable_models();

@@ -344,19 +344,6 @@ void set_value(const Location<Message>& at, const FieldValue& value, std::string
   }
 }
 
-// The descriptor of the field a path names, without touching any message.
-const FieldDescriptor& leaf_field(const std::vector<PathStep>& steps, std::string_view path) {
-  const Descriptor* type = v1::Scene::descriptor();
-  for (std::size_t i = 0;; ++i) {
-    const FieldDescriptor& field = find_field(*type, steps[i], path);
-    if (i + 1 == steps.size()) return field;
-    if (field.cpp_type() != FieldDescriptor::CPPTYPE_MESSAGE) {
-      throw ConfigError(std::string(path), "'" + steps[i].field + "' is a scalar and has no fields");
-    }
-    type = field.message_type();
-  }
-}
-
 template <class Number>
 std::optional<Number> parse_number(std::string_view text) {
   Number number{};
@@ -417,17 +404,17 @@ void set_scene_field(v1::Scene& scene, std::string_view path, const FieldValue& 
 
 void set_scene_field_text(v1::Scene& scene, std::string_view path, std::string_view text) {
   const auto steps = internal::parse_field_path(path);
-  const FieldDescriptor& field = leaf_field(steps, path);
   v1::Scene updated = scene;
+  const Location<Message> at = locate_for_write(updated, steps, path);
+  const FieldDescriptor& field = *at.field;
   // Seeds may use all 64 bits, beyond what FieldValue's int64 holds.
   const auto full_width = field.cpp_type() == FieldDescriptor::CPPTYPE_UINT64 && !field.is_repeated()
                               ? parse_number<std::uint64_t>(text)
                               : std::nullopt;
   if (full_width) {
-    const Location<Message> at = locate_for_write(updated, steps, path);
     at.parent->GetReflection()->SetUInt64(at.parent, at.field, *full_width);
   } else {
-    assign(updated, steps, path, parse_text(field, text, path));
+    set_value(at, parse_text(field, text, path), path, internal::format_field_path(steps, steps.size() - 1));
   }
   scene = std::move(updated);
 }

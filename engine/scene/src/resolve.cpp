@@ -22,7 +22,6 @@ using internal::format_number;
 using internal::indexed;
 using internal::join;
 
-constexpr double table1_d50_m = 29.6e-6;
 constexpr double paper_impact_speed_m_per_s = 0.05;  // where the paper quotes e = 0.7
 constexpr std::array<const char*, 3> axis_names{"x", "y", "z"};
 
@@ -303,19 +302,12 @@ class Resolver {
 
   void describe_materials(const SimulationConfig& c, std::vector<std::string>& derivations) const {
     for (std::size_t i = 0; i < c.materials.size(); ++i) {
-      double sum_m = 0.0;
-      int count = 0;
-      for (const Population& p : c.populations) {
-        if (p.material != static_cast<int>(i)) continue;
-        sum_m += 0.5 * (p.diameter_min_m + p.diameter_max_m);
-        ++count;
-      }
       const v1::Material& given = i < static_cast<std::size_t>(given_.materials_size())
                                       ? given_.materials(static_cast<int>(i))
                                       : v1::Material::default_instance();
       derivations.push_back(dissipation_derivation(scene_.materials(static_cast<int>(i)), given,
                                                    c.materials[i], indexed("materials", i),
-                                                   count > 0 ? sum_m / count : table1_d50_m));
+                                                   internal::reference_diameter_m(scene_, c.materials[i].name)));
     }
   }
 
@@ -385,9 +377,13 @@ class Resolver {
     for (int i = 0; i < scene_.walls_size(); ++i) {
       const v1::Wall& in = scene_.walls(i);
       const std::string path = indexed("walls", i);
+      // Wall names label the wall loads (the run file's "<name>_force_x" series): they must not
+      // collide with the substrate's or the blade's, nor be HDF5 paths.
       if (in.name() == "substrate" && scene_.has_substrate()) {
         reject(join(path, "name"), "'substrate' is the name of the substrate plane");
       }
+      if (in.name() == "blade" && scene_.has_blade()) reject(join(path, "name"), "'blade' is the name of the blade");
+      if (in.name().find('/') != std::string::npos) reject(join(path, "name"), "must not contain '/'");
       names.add(in.name(), i);
       PlaneWall wall;
       wall.name = in.name();

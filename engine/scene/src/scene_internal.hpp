@@ -19,6 +19,10 @@ namespace powderdem::scene::internal {
 // resolve_scene validates this form, so its error paths are the user's paths.
 v1::Scene with_defaults(const v1::Scene& scene);
 
+// The diameter a material's restitution target refers to unless the scene gives one: the mean of
+// the mean diameters of the populations made of it, else Table 1's D50 of 29.6 um.
+double reference_diameter_m(const v1::Scene& scene, const std::string& material);
+
 // "materials[0]" style path pieces.
 std::string indexed(std::string_view name, std::size_t index);
 std::string join(std::string_view parent, std::string_view field);

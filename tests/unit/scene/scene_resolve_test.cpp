@@ -349,6 +349,8 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{{{"walls[0].material", "x"}}, "walls[0].material"},
         InvalidCase{{{"walls[0].temperature_k", "0"}}, "walls[0].temperature_k"},
         InvalidCase{{{"walls[0].name", "substrate"}}, "walls[0].name"},
+        InvalidCase{{{"walls[0].name", "blade"}}, "walls[0].name"},
+        InvalidCase{{{"walls[0].name", "left/side"}}, "walls[0].name"},
         InvalidCase{{{"blade.gap_m", "0"}}, "blade.gap_m"},
         InvalidCase{{{"blade.thickness_m", "0"}}, "blade.thickness_m"},
         InvalidCase{{{"blade.speed_m_per_s", "-0.01"}}, "blade.speed_m_per_s"},

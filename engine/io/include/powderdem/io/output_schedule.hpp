@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "powderdem/config.hpp"
+#include "powderdem/io/cadence.hpp"
 #include "powderdem/io/run_file.hpp"
 #include "powderdem/simulation.hpp"
 
@@ -32,27 +33,16 @@ class OutputRecorder {
   void observe(const Simulation& sim);
   // Steps from now until the next snapshot or series row is due; >= 1.
   std::int64_t steps_until_due(const Simulation& sim) const;
+  // Whether observe() would write anything now, so a driver can skip it (and any lock it holds
+  // around file access) when nothing is due.
+  bool due(const Simulation& sim) const;
   // An interval that changes restarts its count at the last observed time; an unchanged one
   // keeps its schedule.
   void set_settings(OutputSettings settings);
-  // A final snapshot and series row unless this step already has them, then a flush.
+  // A final snapshot and series row unless this step already has them.
   void finish(const Simulation& sim);
 
  private:
-  // Output due at anchor + k interval for k = 1, 2, ...
-  struct Cadence {
-    double interval_s = 0.0;
-    double anchor_s = 0.0;
-    std::int64_t count = 1;
-    std::int64_t last_step = -1;  // step of the last output written
-
-    double next_s() const;
-    bool due(const Simulation& sim) const;
-    std::int64_t steps_until_due(const Simulation& sim) const;
-    void restart(double time_s);
-    void written(const Simulation& sim);
-  };
-
   void note_phase(const Simulation& sim);
   void write_snapshot(const Simulation& sim);
   void write_series(const Simulation& sim);
@@ -60,6 +50,8 @@ class OutputRecorder {
   RunFile& file_;
   Cadence snapshots_;
   Cadence series_;
+  std::int64_t last_snapshot_step_ = -1;
+  std::int64_t last_series_step_ = -1;
   bool started_ = false;
   Phase phase_ = Phase::kRun;
   double last_time_s_ = 0.0;

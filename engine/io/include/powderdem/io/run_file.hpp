@@ -27,7 +27,6 @@ class RunFile {
   void append_series(const Diagnostics& d);
   // `kind` classifies ("phase", "parameters", "failure", ...); `text` says what happened.
   void record_event(double time_s, std::string_view kind, std::string_view text);
-  void flush();
 
   const std::filesystem::path& path() const;
   std::int64_t snapshot_count() const;
