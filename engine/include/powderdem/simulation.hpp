@@ -77,6 +77,7 @@ class Simulation {
   std::int64_t step_index() const;
   double dt_s() const;
   Phase phase() const;
+  double blade_front_x_m() const;  // where the blade's front face is now
   bool finished() const;  // time has reached config().end_time_s
   const TimeStepEstimate& time_step() const;
   const BodyArrays& bodies() const;

@@ -115,6 +115,7 @@ double Simulation::time_s() const { return impl_->time_s; }
 std::int64_t Simulation::step_index() const { return impl_->step; }
 double Simulation::dt_s() const { return impl_->settings.dt_s; }
 Phase Simulation::phase() const { return impl_->phase(); }
+double Simulation::blade_front_x_m() const { return impl_->blade_x_m; }
 bool Simulation::finished() const { return impl_->time_s >= impl_->config.end_time_s - 0.5 * impl_->settings.dt_s; }
 const TimeStepEstimate& Simulation::time_step() const { return impl_->time_step; }
 const BodyArrays& Simulation::bodies() const { return impl_->bodies; }
