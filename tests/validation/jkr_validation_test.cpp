@@ -80,7 +80,8 @@ TEST(JkrQuasiStatic, ContactLawFormsAtTouchPullsOffAtThreePiGammaRAndBreaksAtXiT
   test::record("law_pull_off_over_3_pi_gamma_r",
                -most_tensile / (3.0 * pi * test::kSurfaceEnergy * r_star));
   test::record("law_break_over_xi_t", -last_attached / xi_t);
-  EXPECT_TRUE(relatively_near(-most_tensile, 3.0 * pi * test::kSurfaceEnergy * r_star, 2e-2));
+  // At rest the law has no viscous term: the exact JKR value, to the resolution of the sweep.
+  EXPECT_TRUE(relatively_near(-most_tensile, 3.0 * pi * test::kSurfaceEnergy * r_star, 1e-6));
   EXPECT_TRUE(relatively_near(-last_attached, xi_t, 1.5 * h / xi_t));
   EXPECT_FALSE(retraction.back().force.has_value());
 
@@ -172,7 +173,8 @@ TEST(JkrQuasiStatic, PulledSphereLeavesTheSubstrateAtThreePiGammaRAndMinusXiT) {
   test::record("engine_pull_off_over_3_pi_gamma_r",
                -most_tensile / (3.0 * pi * test::kSurfaceEnergy * r_star));
   test::record("engine_break_over_xi_t", -last_attached / xi_t);
-  EXPECT_TRUE(relatively_near(-most_tensile, 3.0 * pi * test::kSurfaceEnergy * r_star, 2e-2));
+  // Pulled at 1 um/s, the viscous term adds ~1e-4 of the pull-off.
+  EXPECT_TRUE(relatively_near(-most_tensile, 3.0 * pi * test::kSurfaceEnergy * r_star, 5e-4));
   EXPECT_TRUE(relatively_near(-last_attached, xi_t, 1e-3));
   EXPECT_EQ(pull.back().force, 0.0);
 

@@ -4,12 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstring>
 #include <vector>
 
 #include "powderdem/simulation.hpp"
 #include "powderdem_test/assertions.hpp"
 #include "powderdem_test/scene_builder.hpp"
+#include "powderdem_test/state_compare.hpp"
 
 namespace powderdem {
 namespace {
@@ -39,27 +39,7 @@ SimulationConfig packed_bed() {
   return scene.build();
 }
 
-template <class Matrix>
-bool bitwise_equal(const Matrix& x, const Matrix& y) {
-  return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(*x.data()) * x.size()) == 0;
-}
-
-// Every array of the bodies, byte for byte.
-::testing::AssertionResult identical_bodies(const BodyArrays& x, const BodyArrays& y) {
-  const bool same =
-      x.id == y.id && x.population == y.population && x.first_sphere == y.first_sphere &&
-      x.sphere_count == y.sphere_count && bitwise_equal(x.position_m, y.position_m) &&
-      bitwise_equal(x.velocity_m_per_s, y.velocity_m_per_s) &&
-      bitwise_equal(x.angular_velocity_rad_per_s, y.angular_velocity_rad_per_s) &&
-      bitwise_equal(x.force_n, y.force_n) && bitwise_equal(x.torque_n_m, y.torque_n_m) &&
-      bitwise_equal(x.mass_kg, y.mass_kg) &&
-      bitwise_equal(x.moment_of_inertia_kg_m2, y.moment_of_inertia_kg_m2) &&
-      bitwise_equal(x.temperature_k, y.temperature_k);
-  if (same) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << "largest position difference " << (x.position_m - y.position_m).cwiseAbs().maxCoeff()
-         << " m";
-}
+using test::identical_bodies;
 
 TEST(Restart, ContinuingFromSavedStateIsBitIdentical) {
   const SimulationConfig config = packed_bed();

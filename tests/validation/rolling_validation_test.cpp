@@ -76,7 +76,7 @@ TEST(Incline, BelowTheThresholdTheSphereRollsWithoutSlip) {
   const double expected = 5.0 / 7.0 * kGravity * std::sin(theta);
   const double measured = slope(s.time, s.speed);
   test::record("rolling_acceleration_rel_error", test::relative_error(measured, expected));
-  EXPECT_TRUE(relatively_near(measured, expected, 2e-2));
+  EXPECT_TRUE(relatively_near(measured, expected, 1e-3));
   double worst_slip = 0.0;
   for (std::size_t k = 0; k < s.time.size(); ++k) {
     worst_slip = std::max(worst_slip, std::abs(s.speed[k] - s.rim_speed[k]) / s.speed[k]);
@@ -93,15 +93,18 @@ TEST(Incline, AboveTheThresholdTheSphereSlides) {
   const double measured = slope(s.time, s.speed);
   const double expected = kGravity * (std::sin(theta) - mu * std::cos(theta));
   test::record("sliding_acceleration_rel_error", test::relative_error(measured, expected));
-  EXPECT_TRUE(relatively_near(measured, expected, 2e-2));
+  EXPECT_TRUE(relatively_near(measured, expected, 1e-3));
   const double spin_up = slope(s.time, s.rim_speed);
   test::record("sliding_spin_up_rel_error",
                test::relative_error(spin_up, 2.5 * mu * kGravity * std::cos(theta)));
-  EXPECT_TRUE(relatively_near(spin_up, 2.5 * mu * kGravity * std::cos(theta), 2e-2));
+  EXPECT_TRUE(relatively_near(spin_up, 2.5 * mu * kGravity * std::cos(theta), 1e-3));
   // Both start from rest, so the slip stays the fixed fraction 1 - (5/2) mu cos / (sin - mu cos) of
   // v.
   const double slip = 1.0 - 2.5 * mu * std::cos(theta) / (std::sin(theta) - mu * std::cos(theta));
-  EXPECT_TRUE(relatively_near((s.speed.back() - s.rim_speed.back()) / s.speed.back(), slip, 2e-2));
+  // The spring's loading transient at the start leaves an offset of ~1.5e-3 in the ratio.
+  const double measured_slip = (s.speed.back() - s.rim_speed.back()) / s.speed.back();
+  test::record("sliding_slip_fraction_rel_error", test::relative_error(measured_slip, slip));
+  EXPECT_TRUE(relatively_near(measured_slip, slip, 5e-3));
 }
 
 }  // namespace

@@ -49,10 +49,6 @@ TEST(ThermalSoftening, ContactTimeFollowsTheSoftenedModulus) {
     test::record("contact_time_rel_error_at_" + std::to_string(static_cast<int>(temperature)) + "K",
                  test::relative_error(m.contact_duration_s, expected));
     EXPECT_TRUE(relatively_near(m.contact_duration_s, expected, 1e-3));
-    // E*_T = E*_0 f lengthens the collision by f^{-2/5}.
-    EXPECT_TRUE(
-        relatively_near(m.contact_duration_s / hertz_contact_time_s(test::sphere_pair(1.0), 0.05),
-                        std::pow(factor, -0.4), 1e-3));
   }
 }
 
@@ -84,10 +80,12 @@ TEST(ThermalSoftening, FarAboveMeltingAFastImpactTripsTheOverlapGuard) {
     EXPECT_TRUE(test::contains(failure.what(), "overlap"));
     EXPECT_TRUE(test::contains(failure.what(), "temperature near T_m"));
     EXPECT_TRUE(test::contains(failure.what(), "body " + std::to_string(failure.particle_id())));
-    // It trips on the first step past the bound, not later.
+    // It trips on the first step past the bound, not later: at most one step's approach (the
+    // closing speed of 1 m/s, or less, times dt) beyond it.
     const double ratio = simulation.diagnostics().max_overlap_ratio;
+    test::record("tripped_at_overlap_ratio", ratio);
     EXPECT_GT(ratio, 0.2);
-    EXPECT_LT(ratio, 0.21);
+    EXPECT_LT(ratio, 0.2 + 1.0 * simulation.dt_s() / test::kRadius);
   }
 }
 

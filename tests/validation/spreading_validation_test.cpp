@@ -1,4 +1,4 @@
-// The bundled spreading scene end to end (label `slow`: about two minutes). What the geometry and
+// The bundled spreading scene end to end (label `slow`: about 100 s). What the geometry and
 // the bookkeeping dictate, whatever the flow does: every body under the blade fits below its lower
 // edge, no body is lost or created, and the blade leaves a layer all along its path.
 
@@ -51,6 +51,8 @@ TEST(SpreadingScene, LayerFitsUnderTheBladeAndEveryBodyIsAccountedFor) {
   EXPECT_GT(sampled, 1000);
   EXPECT_LT(worst_clearance_m, 0.05 * 15e-6);
 
+  test::record("removed_past_end", static_cast<double>(d.removed_past_end));
+  test::record("removed_outside", static_cast<double>(d.removed_outside));
   EXPECT_EQ(d.body_count + d.removed_past_end + d.removed_outside, inserted);
   EXPECT_EQ(d.removed_outside, 0);
   EXPECT_GT(d.removed_past_end, 0) << "the blade pushes the surplus past x_end";

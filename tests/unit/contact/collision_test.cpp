@@ -70,8 +70,8 @@ TEST(RestitutionCoefficient, DependsOnSpeedOnlyThroughBeta) {
 
 TEST(DissipationForRestitution, InvertsRestitutionCoefficient) {
   const CollisionPartners p = test::sphere_pair(1.0);
-  // Each inversion costs ~0.2 s: a strongly damped one, and the lead's smoke-run value for two
-  // PA12 spheres at 50 mm/s.
+  // A strongly damped target, and e = 0.7 for two 30 um PA12 spheres at 50 mm/s, whose A_n is
+  // a regression value (quoted in docs/physics.md); the round trips are the real check.
   EXPECT_NEAR(restitution_coefficient(dissipation_for_restitution(0.3, p, kSpeed), p, kSpeed), 0.3,
               1e-8);
   const double a_n = dissipation_for_restitution(0.7, p, kSpeed);

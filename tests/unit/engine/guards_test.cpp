@@ -109,7 +109,10 @@ TEST(Guards, ExcessiveOverlapFailsNamingABodyOfTheContact) {
   scene.sphere(Vector3(15.1e-6, 0.0, 0.0), Vector3(-0.25, 0.0, 0.0));
   Simulation simulation(scene.build());
   const SimulationFailure failure = run_until_failure(simulation, 10000);
-  EXPECT_GE(simulation.diagnostics().max_overlap_ratio, 0.01);
+  // On the first step past the bound: at most one step's approach (0.5 m/s x dt) beyond it.
+  const double ratio = simulation.diagnostics().max_overlap_ratio;
+  EXPECT_GT(ratio, 0.01);
+  EXPECT_LT(ratio, 0.01 + 0.5 * simulation.dt_s() / 15e-6);
   EXPECT_TRUE(failure.particle_id() == 1 || failure.particle_id() == 2) << failure.particle_id();
   expect_names_body_and_time(failure, failure.particle_id(), simulation);
   EXPECT_TRUE(contains(failure.what(), "overlap"));

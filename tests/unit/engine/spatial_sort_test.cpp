@@ -4,49 +4,69 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstring>
 #include <numeric>
 #include <vector>
 
 #include "insertion/random.hpp"
 #include "powderdem/simulation.hpp"
 #include "powderdem_test/scene_builder.hpp"
+#include "powderdem_test/state_compare.hpp"
 
 namespace powderdem {
 namespace {
 
 constexpr int kSide = 11;  // 11^3 = 1331 bodies: enough to be re-sorted
 
-// A lattice of spheres in random motion (0.2 m/s), so the lists are rebuilt every few dozen steps,
-// listed in a shuffled order, so that sorting them has work to do.
-test::SceneBuilder moving_lattice(std::vector<Vector3>& positions, std::vector<Vector3>& velocities) {
+// What one body was given, so that every array can be checked after sorting.
+struct Site {
+  Vector3 position_m, velocity_m_per_s, angular_velocity_rad_per_s;
+  double radius_m, temperature_k;
+  int population;
+};
+
+// A lattice of spheres of assorted sizes, temperatures, spins and two materials, in random motion
+// (0.2 m/s) so the lists are rebuilt every few dozen steps, listed in a shuffled order so that
+// sorting them has work to do.
+SimulationConfig moving_lattice(std::vector<Site>& sites) {
   test::SceneBuilder scene;
   const double spacing = 40e-6;
   scene.box(Vector3::Zero(), Vector3::Constant(kSide * spacing), true, true)
       .models(TangentialModel::kMindlin, AdhesionModel::kNone, false)
       .time_step(5e-8);
+  Material dense;
+  dense.name = "dense";
+  dense.density_kg_per_m3 = 1500.0;
+  dense.youngs_modulus_pa = 4e6;
+  const int second = scene.add_population(dense);
   Random random(3);
-  std::vector<int> sites(kSide * kSide * kSide);
-  std::iota(sites.begin(), sites.end(), 0);
-  for (std::size_t k = sites.size() - 1; k > 0; --k) {
-    std::swap(sites[k], sites[static_cast<std::size_t>(random.uniform() * static_cast<double>(k + 1))]);
+  std::vector<int> order(kSide * kSide * kSide);
+  std::iota(order.begin(), order.end(), 0);
+  for (std::size_t k = order.size() - 1; k > 0; --k) {
+    std::swap(order[k], order[static_cast<std::size_t>(random.uniform() * static_cast<double>(k + 1))]);
   }
-  for (const int site : sites) {
+  auto random_vector = [&](double a) {
+    return Vector3(random.uniform(-a, a), random.uniform(-a, a), random.uniform(-a, a));
+  };
+  for (const int site : order) {
     const int i = site % kSide;
     const int j = site / kSide % kSide;
     const int k = site / (kSide * kSide);
-    positions.emplace_back(spacing * (i + 0.5), spacing * (j + 0.5), spacing * (k + 0.5));
-    velocities.emplace_back(random.uniform(-0.2, 0.2), random.uniform(-0.2, 0.2), random.uniform(-0.2, 0.2));
-    scene.sphere(positions.back(), velocities.back());
+    sites.push_back({spacing * Vector3(i + 0.5, j + 0.5, k + 0.5), random_vector(0.2), random_vector(1e3),
+                     random.uniform(13e-6, 17e-6), random.uniform(380.0, 420.0), site % 2 == 0 ? 0 : second});
+    const Site& s = sites.back();
+    scene.sphere(s.position_m, s.velocity_m_per_s, s.temperature_k, s.radius_m, s.population,
+                 s.angular_velocity_rad_per_s);
   }
   scene.config().domain.periodic_x = true;
-  return scene;
+  return scene.build();
 }
 
 TEST(SpatialSort, BodiesKeepTheirStateUnderTheirIds) {
-  std::vector<Vector3> positions, velocities;
-  const Simulation simulation(moving_lattice(positions, velocities).build());
+  std::vector<Site> sites;
+  const SimulationConfig config = moving_lattice(sites);
+  const Simulation simulation(config);
   const BodyArrays& b = simulation.bodies();
+  const SphereArrays& s = simulation.spheres();
   ASSERT_EQ(b.size(), kSide * kSide * kSide);
   std::vector<std::int64_t> ids = b.id;
   EXPECT_FALSE(std::is_sorted(ids.begin(), ids.end())) << "the first rebuild sorts";
@@ -55,31 +75,44 @@ TEST(SpatialSort, BodiesKeepTheirStateUnderTheirIds) {
   std::iota(expected.begin(), expected.end(), 0);
   EXPECT_EQ(ids, expected);
   for (Eigen::Index i = 0; i < b.size(); ++i) {
-    EXPECT_EQ(Vector3(b.position_m.col(i)), positions[b.id[i]]);
-    EXPECT_EQ(Vector3(b.velocity_m_per_s.col(i)), velocities[b.id[i]]);
-    EXPECT_EQ(simulation.spheres().owner[b.first_sphere[i]], i);
+    const Site& site = sites[b.id[i]];
+    const int material = config.populations[site.population].material;
+    const double r = site.radius_m;
+    const double mass = config.materials[material].density_kg_per_m3 * 4.0 / 3.0 * units::pi * r * r * r;
+    EXPECT_EQ(Vector3(b.position_m.col(i)), site.position_m);
+    EXPECT_EQ(Vector3(b.velocity_m_per_s.col(i)), site.velocity_m_per_s);
+    EXPECT_EQ(Vector3(b.angular_velocity_rad_per_s.col(i)), site.angular_velocity_rad_per_s);
+    EXPECT_EQ(b.temperature_k[i], site.temperature_k);
+    EXPECT_EQ(b.population[i], site.population);
+    EXPECT_DOUBLE_EQ(b.mass_kg[i], mass);
+    EXPECT_DOUBLE_EQ(b.moment_of_inertia_kg_m2[i], 0.4 * mass * r * r);
+    ASSERT_EQ(b.sphere_count[i], 1);
+    const int sphere = b.first_sphere[i];
+    EXPECT_EQ(s.owner[sphere], i);
+    EXPECT_EQ(s.radius_m[sphere], r);
+    EXPECT_EQ(s.material[sphere], material);
   }
 }
 
 TEST(SpatialSort, ACheckpointBeforeASortContinuesBitForBit) {
-  std::vector<Vector3> positions, velocities;
-  const SimulationConfig config = moving_lattice(positions, velocities).build();
+  std::vector<Site> sites;
+  const SimulationConfig config = moving_lattice(sites);
   Simulation uninterrupted(config);
-  uninterrupted.step(500);
+  uninterrupted.step(1000);
+  ASSERT_GT(uninterrupted.diagnostics().contact_count, 0) << "the checkpoint must carry contact histories";
   const StateArchive checkpoint = uninterrupted.save_state();
   const std::int64_t rebuilds_before = uninterrupted.diagnostics().neighbor_rebuilds;
   uninterrupted.step(3000);
-  ASSERT_GE(uninterrupted.diagnostics().neighbor_rebuilds / 20, rebuilds_before / 20 + 1)
-      << "the continuation must cross a sort";
+  // The rebuild that completes count r sorts when (r - 1) is a multiple of 20.
+  const std::int64_t rebuilds_after = uninterrupted.diagnostics().neighbor_rebuilds;
+  ASSERT_GT((rebuilds_after - 1) / 20, (rebuilds_before - 1) / 20) << "the continuation must cross a sort";
 
   Simulation resumed(config, checkpoint);
   resumed.step(3000);
-  const BodyArrays& a = uninterrupted.bodies();
-  const BodyArrays& b = resumed.bodies();
-  EXPECT_EQ(a.id, b.id);
-  ASSERT_EQ(a.position_m.size(), b.position_m.size());
-  EXPECT_EQ(std::memcmp(a.position_m.data(), b.position_m.data(), sizeof(double) * a.position_m.size()), 0);
-  EXPECT_EQ(std::memcmp(a.velocity_m_per_s.data(), b.velocity_m_per_s.data(), sizeof(double) * a.velocity_m_per_s.size()), 0);
+  EXPECT_TRUE(test::identical_bodies(resumed.bodies(), uninterrupted.bodies()));
+  EXPECT_TRUE(test::bitwise_equal(resumed.spheres().radius_m, uninterrupted.spheres().radius_m));
+  EXPECT_EQ(resumed.spheres().material, uninterrupted.spheres().material);
+  EXPECT_EQ(resumed.diagnostics().contact_count, uninterrupted.diagnostics().contact_count);
 }
 
 }  // namespace

@@ -57,9 +57,8 @@ TEST(WallLoads, ASettledBedWeighsOnTheSubstrateWithItsWeight) {
   const double duration = kSteps * simulation.dt_s();
   const Vector3 imbalance = mass * (centre_of_mass_velocity() - before) / duration;
   const double weight = mass * kG;
-  // The exact balance, to round-off; and the plain statement, with the imbalance as tolerance.
+  // The exact balance, to round-off, in a bed that has (nearly) settled: the load is its weight.
   EXPECT_NEAR(mean_load.z(), -weight - imbalance.z(), 1e-6 * weight);
-  EXPECT_NEAR(mean_load.z(), -weight, std::abs(imbalance.z()) + 1e-6 * weight);
   EXPECT_LT(std::abs(imbalance.z()), 0.05 * weight) << "the bed has not settled";
   EXPECT_NEAR(mean_load.x(), -imbalance.x(), 1e-6 * weight);
   EXPECT_NEAR(mean_load.y(), -imbalance.y(), 1e-6 * weight);
@@ -83,17 +82,30 @@ TEST(WallLoads, TheBladeFeelsTheBodiesItPushes) {
   Simulation simulation(scene.build());
   ASSERT_EQ(simulation.diagnostics().wall_loads.size(), 2u);
   EXPECT_EQ(simulation.diagnostics().wall_loads.back().name, "blade");
-  Vector3 impulse = Vector3::Zero();  // of the sphere on the blade, over 2 ms
-  for (int k = 0; k < 20'000; ++k) {
+  // Impulses on the blade and on the substrate over 2 ms, by the trapezoidal rule that velocity
+  // Verlet's momentum update follows.
+  constexpr int kSteps = 20'000;
+  const double dt = simulation.dt_s();
+  auto loads = [&] {
+    const Diagnostics d = simulation.diagnostics();
+    return std::pair{load_on(d, "blade"), load_on(d, "substrate")};
+  };
+  auto [blade_impulse, substrate_impulse] = loads();
+  blade_impulse *= 0.5 * dt;
+  substrate_impulse *= 0.5 * dt;
+  for (int k = 0; k < kSteps; ++k) {
     simulation.step(1);
-    impulse += load_on(simulation.diagnostics(), "blade") * simulation.dt_s();
+    const double share = (k + 1 == kSteps ? 0.5 : 1.0) * dt;
+    const auto [on_blade, on_substrate] = loads();
+    blade_impulse += share * on_blade;
+    substrate_impulse += share * on_substrate;
   }
-  EXPECT_LT(impulse.x(), 0.0) << "the sphere resists the blade's +x motion";
-  // Momentum balance in x: the blade's impulse on the sphere is the sphere's momentum, less what
-  // the substrate's friction took.
+  EXPECT_LT(blade_impulse.x(), 0.0) << "the sphere resists the blade's +x motion";
+  // Momentum balance in x: what the sphere gained is what the blade and the substrate's friction
+  // gave it (minus what the bodies exerted on them), to round-off.
   const double momentum = simulation.bodies().mass_kg[0] * simulation.bodies().velocity_m_per_s(0, 0);
   EXPECT_GT(momentum, 0.0);
-  EXPECT_GE(-impulse.x(), momentum * (1.0 - 1e-9));
+  EXPECT_NEAR(momentum, -(blade_impulse.x() + substrate_impulse.x()), 1e-9 * std::abs(blade_impulse.x()));
 }
 
 }  // namespace

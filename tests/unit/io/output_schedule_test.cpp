@@ -55,7 +55,9 @@ int drive(Simulation& sim, OutputRecorder& recorder, double change_at_s = -1.0,
     EXPECT_FALSE(recorder.due(sim)) << "nothing is due right after observe()";
     const std::int64_t steps = std::min(due, steps_left(sim));
     sim.step(steps);
-    if (steps == due) EXPECT_TRUE(recorder.due(sim)) << "steps_until_due() and due() disagree";
+    if (steps == due) {
+      EXPECT_TRUE(recorder.due(sim)) << "steps_until_due() and due() disagree";
+    }
     recorder.observe(sim);
     ++chunks;
     if (change_at_s >= 0.0 && std::abs(sim.time_s() - change_at_s) < 0.5 * sim.dt_s()) {

@@ -96,7 +96,9 @@ std::vector<Spheres> scenarios() {
       "periodic y", box_domain(Vector3(300e-6, 250e-6, 200e-6), false, true), 500, 2, 3e-6));
   all.push_back(random_spheres(
       "periodic x and y", box_domain(Vector3(300e-6, 250e-6, 200e-6), true, true), 500, 3, 3e-6));
-  // Fewer than three cells along a periodic axis: two along x, one along y.
+  // Fewer than three cells along a periodic axis: two along x, one along y. The 70 um y period is
+  // shorter than twice the reach, which scenes reject (resolve.cpp); here it checks only that both
+  // searches agree on the nearest image.
   all.push_back(random_spheres("two cells in x, one in y",
                                box_domain(Vector3(100e-6, 70e-6, 200e-6), true, true), 120, 4,
                                2e-6));
