@@ -41,7 +41,7 @@ powderdem_warnings(powderdem_server)
 add_library(powderdem_server_internal INTERFACE)
 target_include_directories(powderdem_server_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(powderdem_server_internal INTERFACE
-  powderdem_server powderdem_proto powderdem_scene powderdem_engine cppzmq)
+  powderdem_server powderdem_proto powderdem_scene powderdem_engine powderdem_io cppzmq)
 
 add_executable(powderdemd main.cpp)
 target_link_libraries(powderdemd PRIVATE powderdem_server_internal)

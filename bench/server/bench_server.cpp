@@ -91,36 +91,11 @@ v1::Request step_request(std::int64_t steps) {
   return request;
 }
 
-// 20,000 PA12 spheres on a 40 x 40 x 13 lattice (capped), for when the bundled scene is absent.
-v1::Scene lattice_scene() {
-  v1::Scene scene;
-  scene.set_name("bench-lattice-20k");
-  v1::Box* box = scene.mutable_domain()->mutable_box();
-  box->mutable_upper_m()->set_x(1.5e-3);
-  box->mutable_upper_m()->set_y(1.5e-3);
-  box->mutable_upper_m()->set_z(1.5e-3);
-  scene.add_populations()->set_name("spheres");
-  scene.mutable_substrate()->set_z_m(0.0);
-  v1::LatticeInsertion* lattice = scene.add_insertions()->mutable_lattice();
-  lattice->mutable_region()->mutable_upper_m()->set_x(1.33e-3);
-  lattice->mutable_region()->mutable_upper_m()->set_y(1.33e-3);
-  lattice->mutable_region()->mutable_upper_m()->set_z(0.43e-3);
-  lattice->set_population("spheres");
-  lattice->set_spacing_m(33e-6);
-  lattice->set_max_count(20'000);
-  scene.mutable_time_step()->set_fixed_dt_s(1e-7);
-  return scene;
-}
-
 v1::Request create_request() {
   v1::Request request;
   v1::CreateRunRequest& create = *request.mutable_create_run();
   create.set_run_id(kRunId);
-  if (fs::is_regular_file(fs::path(POWDERDEM_SCENES_DIR) / "bench-settle-20k.json")) {
-    create.set_bundled_scene("bench-settle-20k");
-  } else {
-    *create.mutable_scene() = lattice_scene();
-  }
+  create.set_bundled_scene("bench-settle-20k");
   // Long enough for every measurement, and without gravity, so that the bed does not settle
   // while it is measured: the cost of a step stays the same from one measurement to the next.
   for (const char* path : {"end_time_s", "gravity_m_per_s2.z"}) {

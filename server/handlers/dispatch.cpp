@@ -22,9 +22,7 @@ HandlerResult dispatch(RouterServices& services, const RequestContext& context,
     case v1::Request::kGetParameters:
     case v1::Request::kCheckpoint:
     case v1::Request::kConfigureStream: {
-      const std::string field = request.command_case() == v1::Request::kConfigureStream
-                                    ? "configure_stream.settings.run_id"
-                                    : context.command + ".run_id";
+      const std::string& field = context.run_id_field;
       if (!services.registry.find(context.run_id, field).post({context, std::move(request)})) {
         throw_status(v1::STATUS_CODE_NOT_FOUND, field, "run '" + context.run_id + "' has stopped");
       }

@@ -46,7 +46,7 @@ v1::Scene source_scene(const RouterServices& services, v1::CreateRunRequest& cre
 HandlerResult handle_create_run(RouterServices& services, const RequestContext& context,
                                 v1::Request& request) {
   v1::CreateRunRequest& create = *request.mutable_create_run();
-  services.registry.check_new_run(create.run_id(), "create_run.run_id");
+  services.registry.check_new_run(create.run_id(), context.run_id_field);
   v1::Scene scene = source_scene(services, create);
   apply_assignments(scene, create.overrides(), "create_run.overrides", false);
   scene::ResolvedScene resolved = resolve_checked(scene, "scene.");
@@ -72,7 +72,7 @@ HandlerResult handle_restore(RouterServices& services, const RequestContext& con
     throw_status(v1::STATUS_CODE_NOT_FOUND, field,
                  "no checkpoint at '" + restore.checkpoint_path() + "'");
   }
-  services.registry.check_new_run(restore.run_id(), "restore.run_id");
+  services.registry.check_new_run(restore.run_id(), context.run_id_field);
   services.registry.launch(
       {restore.run_id(), CheckpointSource{path}, restore.stream(), "restore.stream", context});
   return std::nullopt;
@@ -80,7 +80,7 @@ HandlerResult handle_restore(RouterServices& services, const RequestContext& con
 
 HandlerResult handle_delete_run(RouterServices& services, const RequestContext& context,
                                 v1::Request&) {
-  services.registry.remove(context.run_id, "delete_run.run_id", context);
+  services.registry.remove(context.run_id, context.run_id_field, context);
   return std::nullopt;
 }
 

@@ -91,8 +91,8 @@ std::optional<v1::Reply> handle_run_request(RunSession& session, const RequestCo
                                             const v1::Request& request) {
   switch (request.command_case()) {
     case v1::Request::kStep: return step(session, context, request.step());
-    case v1::Request::kPause: return run_reply(session.pause());
-    case v1::Request::kResume: return run_reply(session.resume());
+    case v1::Request::kPause: return run_reply(session.set_paused(true));
+    case v1::Request::kResume: return run_reply(session.set_paused(false));
     case v1::Request::kQuery: return query(session, request.query());
     case v1::Request::kSetParameter: return set_parameter(session, request.set_parameter());
     case v1::Request::kGetParameters: return get_parameters(session, request.get_parameters());

@@ -52,11 +52,14 @@ void describe_request(const v1::Request& request, RequestContext& context) {
   // Every run-scoped command has a run_id, ConfigureStream inside its settings.
   const auto& command = reflection->GetMessage(request, command_field);
   const google::protobuf::Message* holder = &command;
+  std::string holder_path = context.command;
   if (const auto* settings = command.GetDescriptor()->FindFieldByName("settings")) {
     holder = &command.GetReflection()->GetMessage(command, settings);
+    holder_path += ".settings";
   }
   if (const auto* run_id = holder->GetDescriptor()->FindFieldByName("run_id")) {
     context.run_id = holder->GetReflection()->GetString(*holder, run_id);
+    context.run_id_field = holder_path + ".run_id";
   }
 }
 

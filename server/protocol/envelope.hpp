@@ -27,6 +27,9 @@ struct RequestContext {
   std::string client_id;
   std::string command = "unknown";  // the oneof field's name, e.g. "create_run"
   std::string run_id;
+  // Where the request holds run_id, for errors: "step.run_id",
+  // "configure_stream.settings.run_id"; empty for a command without one.
+  std::string run_id_field;
   std::chrono::steady_clock::time_point received = std::chrono::steady_clock::now();
 };
 
@@ -38,7 +41,7 @@ std::size_t envelope_size(std::span<const std::string_view> frames);
 // undecodable bytes, RESOURCE_EXHAUSTED when the body exceeds `max_bytes`.
 v1::Request decode_request(std::span<const std::string_view> body, std::size_t max_bytes);
 
-// Fills the context's log fields from a decoded request.
+// Fills the context's log fields, and the run id's field path, from a decoded request.
 void describe_request(const v1::Request& request, RequestContext& context);
 
 // Refuses a request without protocol_version (INVALID_ARGUMENT), of another major version

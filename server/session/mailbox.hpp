@@ -46,13 +46,16 @@ class Mailbox {
     return true;
   }
 
-  // The first order wins; later ones only repeat it.
-  void order_stop(StopOrder order) {
+  // The first order wins; later ones only repeat it. False (the order is dropped) once the box
+  // is closed: the worker has retired and will not answer the order's request.
+  bool order_stop(StopOrder order) {
     {
       const std::lock_guard lock(mutex_);
+      if (closed_) return false;
       if (!stop_) stop_ = std::move(order);
     }
     wake_.notify_one();
+    return true;
   }
 
   // Everything waiting, after blocking until something is there or `until` passes (nullopt:
@@ -72,12 +75,14 @@ class Mailbox {
     return contents;
   }
 
-  // Refuses every later letter; returns those still waiting.
-  std::vector<Letter> close() {
+  // Refuses every later letter and stop order; returns the letters still waiting and the stop
+  // order, if one came, so that the closing worker answers every request it was given.
+  MailboxContents close() {
     const std::lock_guard lock(mutex_);
     closed_ = true;
-    std::vector<Letter> left{std::make_move_iterator(letters_.begin()),
-                             std::make_move_iterator(letters_.end())};
+    MailboxContents left{
+        {std::make_move_iterator(letters_.begin()), std::make_move_iterator(letters_.end())},
+        stop_};
     letters_.clear();
     return left;
   }

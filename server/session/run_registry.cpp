@@ -72,7 +72,12 @@ std::vector<v1::RunInfo> RunRegistry::list() const {
 void RunRegistry::remove(std::string_view run_id, std::string_view field_path,
                          const RequestContext& request) {
   RunWorker& worker = find(run_id, field_path);
-  worker.stop({"the run was deleted", request});
+  // The worker may retire between find() and here (its run failed to open); then nobody would
+  // answer the order, so the request is refused as for any retired run.
+  if (!worker.stop({"the run was deleted", request})) {
+    throw_status(v1::STATUS_CODE_NOT_FOUND, std::string(field_path),
+                 "no run '" + std::string(run_id) + "'");
+  }
   const auto it = runs_.find(run_id);
   stopping_.push_back(std::move(it->second));
   runs_.erase(it);

@@ -26,8 +26,9 @@ constexpr double kChunkBudgetS = 5e-3;
 constexpr std::int64_t kMaxChunkSteps = 1 << 20;
 constexpr int kStreamHighWaterMark = 10'000;
 
-// powderdem_io documents HDF5 as not thread-safe, and every run writes from its own thread, so
-// all calls into powderdem_io take this lock.
+// Every run writes its files from its own thread. Separate files may be written in parallel only
+// with a thread-safe HDF5 build (docs/output.md: Debian's is one); the server must not depend on
+// how HDF5 was built, so all calls into powderdem_io, handles closing included, take this lock.
 std::mutex& io_mutex() {
   static std::mutex mutex;
   return mutex;
@@ -64,7 +65,9 @@ RunSession::RunSession(RunEnvironment& environment, std::string run_id, RunStatu
   frames_.connect(kPublisherEndpoint);
 }
 
-RunSession::~RunSession() = default;
+RunSession::~RunSession() {
+  release_output();
+}
 
 void RunSession::open(RunLaunch& launch) {
   SimulationConfig config;
@@ -121,8 +124,7 @@ void RunSession::start_output(const OutputSettings& output, const std::string& c
       recorder_->start(*sim_);
     });
   } catch (...) {
-    recorder_.reset();
-    run_file_.reset();
+    release_output();
     std::error_code ignored;
     fs::remove_all(run_dir_, ignored);
     throw;
@@ -132,6 +134,13 @@ void RunSession::start_output(const OutputSettings& output, const std::string& c
   stream_schedule_.configure(stream_settings_, sim_->time_s());
   environment_.logger.info("run " + run_id_ + " created: " + created);
   announce("created", created);
+}
+
+void RunSession::release_output() {
+  with_io([&] {
+    recorder_.reset();
+    run_file_.reset();
+  });
 }
 
 void RunSession::close(const std::string& reason) {
@@ -176,11 +185,14 @@ void RunSession::advance() {
     chunk_steps_ =
         std::clamp<std::int64_t>(std::llround(kChunkBudgetS / per_step), 1, kMaxChunkSteps);
   }
-  try {
-    with_io([&] { recorder_->observe(*sim_); });
-  } catch (const std::exception& e) {
-    fail(std::string("writing the output file failed: ") + e.what());
-    return;
+  // Most chunks have nothing to write; they skip the lock, which another run's write may hold.
+  if (recorder_->due(*sim_)) {
+    try {
+      with_io([&] { recorder_->observe(*sim_); });
+    } catch (const std::exception& e) {
+      fail(std::string("writing the output file failed: ") + e.what());
+      return;
+    }
   }
   note_phase();
   publish_stream();
@@ -266,21 +278,14 @@ std::optional<v1::Reply> RunSession::start_stepping(StepTarget target, bool wait
   return reply;
 }
 
-v1::RunInfo RunSession::pause() {
+v1::RunInfo RunSession::set_paused(bool paused) {
+  // Either way between the two states (a repeat is a no-op): both keep a target to step towards.
   if (state_ != v1::RUN_STATE_STEPPING && state_ != v1::RUN_STATE_PAUSED) {
     throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "",
-                 "only a stepping run can pause; this one is " + v1::RunState_Name(state_));
+                 std::string("only a stepping or paused run can ") + (paused ? "pause" : "resume") +
+                     "; this one is " + v1::RunState_Name(state_));
   }
-  state_ = v1::RUN_STATE_PAUSED;
-  return info();
-}
-
-v1::RunInfo RunSession::resume() {
-  if (state_ != v1::RUN_STATE_STEPPING && state_ != v1::RUN_STATE_PAUSED) {
-    throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "",
-                 "only a paused run can resume; this one is " + v1::RunState_Name(state_));
-  }
-  state_ = v1::RUN_STATE_STEPPING;
+  state_ = paused ? v1::RUN_STATE_PAUSED : v1::RUN_STATE_STEPPING;
   return info();
 }
 
@@ -290,6 +295,9 @@ double RunSession::apply_parameters(v1::Scene updated, const scene::ResolvedScen
     throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "",
                  "the run failed; its parameters can no longer change");
   }
+  // A changed output cadence restarts at the time the recorder last observed, and chunks with
+  // nothing due skip observe(): it catches up to now first (nothing being due, it writes nothing).
+  with_io([&] { recorder_->observe(*sim_); });
   sim_->update_parameters(resolved.config);
   with_io([&] { recorder_->set_settings(resolved.output); });
   scene_ = std::move(updated);

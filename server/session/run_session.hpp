@@ -101,8 +101,8 @@ class RunSession {
   // later; otherwise the reply is returned.
   std::optional<v1::Reply> start_stepping(StepTarget target, bool wait, double deadline_s,
                                           const RequestContext& context);
-  v1::RunInfo pause();
-  v1::RunInfo resume();
+  // Pause (true) or Resume (false) a run that is stepping or paused.
+  v1::RunInfo set_paused(bool paused);
   // Applies a validated, resolved scene at this step boundary; returns the simulated time.
   double apply_parameters(v1::Scene updated, const scene::ResolvedScene& resolved,
                           const std::string& change);
@@ -117,6 +117,7 @@ class RunSession {
   };
 
   void start_output(const OutputSettings& output, const std::string& created);
+  void release_output();  // closes the output file's HDF5 handles, under the I/O lock
   void settle_state();  // after steps or a parameter change: finished, target reached
   void fail(const std::string& diagnostic);
   void answer_waiter(bool target_reached, v1::StatusCode code, const std::string& message);

@@ -8,12 +8,13 @@ namespace powderdem::server {
 
 namespace {
 
-// Requests that reached the mailbox of a run that will not act on them.
+// A request that reached the mailbox of a run that will not act on it.
+void refuse(RunSession& session, const RequestContext& context, const std::string& why) {
+  session.reply(context, error_reply(v1::STATUS_CODE_NOT_FOUND, context.run_id_field, why));
+}
+
 void refuse(RunSession& session, const std::vector<Letter>& letters, const std::string& why) {
-  for (const Letter& letter : letters) {
-    session.reply(letter.context,
-                  error_reply(v1::STATUS_CODE_NOT_FOUND, letter.context.command + ".run_id", why));
-  }
+  for (const Letter& letter : letters) refuse(session, letter.context, why);
 }
 
 }  // namespace
@@ -42,9 +43,12 @@ void RunWorker::run(RunLaunch launch) {
       session.open(launch);
     } catch (const std::exception& e) {
       // Retired first, so that a client retrying at once finds the id free again.
-      const std::vector<Letter> waiting = mailbox_.close();
+      const MailboxContents waiting = mailbox_.close();
+      const std::string why = "run '" + run_id_ + "' could not be created: " + e.what();
       session.reply(launch.request, error_reply(e));
-      refuse(session, waiting, "run '" + run_id_ + "' could not be created: " + e.what());
+      refuse(session, waiting.letters, why);
+      // A DeleteRun that came meanwhile finds no run to delete, like the requests above.
+      if (waiting.stop && waiting.stop->request) refuse(session, *waiting.stop->request, why);
       return;
     }
     loop(session);
@@ -73,7 +77,10 @@ void RunWorker::loop(RunSession& session) {
     }
     if (contents.stop) {
       session.close(contents.stop->reason);
-      refuse(session, mailbox_.close(), "run '" + run_id_ + "' stopped: " + contents.stop->reason);
+      // close() hands back the stop order taken above too (the first order wins); its DeleteRun
+      // is answered below.
+      refuse(session, mailbox_.close().letters,
+             "run '" + run_id_ + "' stopped: " + contents.stop->reason);
       if (contents.stop->request) session.answer_delete(*contents.stop->request);
       return;
     }

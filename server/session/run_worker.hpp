@@ -19,7 +19,8 @@ class RunWorker {
 
   // False when the worker has retired and takes no more requests.
   bool post(Letter letter) { return mailbox_.post(std::move(letter)); }
-  void stop(StopOrder order) { mailbox_.order_stop(std::move(order)); }
+  // False when the worker has retired: the order, and the request in it, are not taken.
+  bool stop(StopOrder order) { return mailbox_.order_stop(std::move(order)); }
   // Once the worker takes no more requests (it failed to open, or stopped); joining it is then
   // quick.
   bool retired() const { return mailbox_.closed(); }

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "powderdem/io/cadence.hpp"
 #include "protocol/status.hpp"
 #include "protocol/validation.hpp"
 
@@ -26,9 +27,8 @@ int rank(Phase phase) {
 }  // namespace
 
 std::int64_t steps_until_time(const Simulation& sim, double time_s) {
-  constexpr double kMax = static_cast<double>(std::numeric_limits<std::int64_t>::max() / 2);
-  return static_cast<std::int64_t>(
-      std::clamp(std::ceil((time_s - sim.time_s()) / sim.dt_s() - 0.5), 1.0, kMax));
+  // The rounding rule of the run files' and the stream's due times.
+  return io::steps_until(time_s, sim.time_s(), sim.dt_s());
 }
 
 StepTarget StepTarget::from_request(const v1::StepRequest& request, const Simulation& sim) {
@@ -72,7 +72,7 @@ StepTarget StepTarget::from_request(const v1::StepRequest& request, const Simula
 bool StepTarget::reached(const Simulation& sim) const {
   switch (kind_) {
     case Kind::kSteps: return sim.step_index() >= end_step_;
-    case Kind::kTime: return sim.time_s() + 0.5 * sim.dt_s() >= time_s_;
+    case Kind::kTime: return io::reached(time_s_, sim.time_s(), sim.dt_s());
     // "run" never ends by itself: the end time stops it.
     case Kind::kPhaseEnd: return phase_ != Phase::kRun && rank(sim.phase()) > rank(phase_);
   }
@@ -91,7 +91,7 @@ std::int64_t StepTarget::steps_left(const Simulation& sim) const {
         return std::max<std::int64_t>(1, steps_until_time(sim, blade->start_time_s) - 1);
       }
       if (sim.phase() == Phase::kSpread && phase_ == Phase::kSpread && blade->speed_m_per_s > 0.0) {
-        const double to_stop_m = blade->stop_x_m - sim.diagnostics().blade_front_x_m;
+        const double to_stop_m = blade->stop_x_m - sim.blade_front_x_m();
         const double steps = std::floor(to_stop_m / (blade->speed_m_per_s * sim.dt_s())) - 1.0;
         return static_cast<std::int64_t>(std::clamp(steps, 1.0, static_cast<double>(kUnbounded)));
       }

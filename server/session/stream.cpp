@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -59,34 +58,27 @@ std::string_view topic_name(Topic topic) {
 }
 
 void StreamSchedule::configure(const v1::StreamSettings& settings, double time_s) {
-  temperature_ = {settings.temperature_interval_s(), time_s, 1};
-  diagnostics_ = {settings.diagnostics_interval_s(), time_s, 1};
+  // An interval of 0 turns its topic off: an infinite interval is never due.
+  auto interval = [](double interval_s) {
+    return interval_s > 0.0 ? interval_s : std::numeric_limits<double>::infinity();
+  };
+  temperature_.restart(time_s, interval(settings.temperature_interval_s()));
+  diagnostics_.restart(time_s, interval(settings.diagnostics_interval_s()));
 }
 
 bool StreamSchedule::due(Topic topic, const Simulation& sim) const {
-  const Cadence& c = topic == Topic::kTemperature ? temperature_ : diagnostics_;
-  return topic != Topic::kEvents && c.interval_s > 0.0 &&
-         sim.time_s() + 0.5 * sim.dt_s() >= c.next_s();
+  const io::Cadence& c = topic == Topic::kTemperature ? temperature_ : diagnostics_;
+  return topic != Topic::kEvents && c.due(sim.time_s(), sim.dt_s());
 }
 
 void StreamSchedule::published(Topic topic, const Simulation& sim) {
-  Cadence& c = topic == Topic::kTemperature ? temperature_ : diagnostics_;
   // Due times stepped over are skipped rather than sent late in a burst.
-  const double reached = sim.time_s() + 0.5 * sim.dt_s();
-  c.count = std::max(c.count,
-                     static_cast<std::int64_t>(std::floor((reached - c.anchor_s) / c.interval_s)));
-  while (c.next_s() <= reached) ++c.count;
+  (topic == Topic::kTemperature ? temperature_ : diagnostics_).written(sim.time_s(), sim.dt_s());
 }
 
 std::int64_t StreamSchedule::steps_until_due(const Simulation& sim) const {
-  constexpr double kNever = static_cast<double>(std::numeric_limits<std::int64_t>::max() / 2);
-  double steps = kNever;
-  for (const Cadence* c : {&temperature_, &diagnostics_}) {
-    if (c->interval_s > 0.0) {
-      steps = std::min(steps, std::ceil((c->next_s() - sim.time_s()) / sim.dt_s() - 0.5));
-    }
-  }
-  return static_cast<std::int64_t>(std::clamp(steps, 1.0, kNever));
+  return std::min(temperature_.steps_until_due(sim.time_s(), sim.dt_s()),
+                  diagnostics_.steps_until_due(sim.time_s(), sim.dt_s()));
 }
 
 v1::FrameHeader StreamFrames::header(Topic topic, double time_s, std::int64_t step) {

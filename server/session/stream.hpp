@@ -1,7 +1,7 @@
 #pragma once
 // What a run publishes and when. Cadences are in simulated time: a topic is due at the step
-// nearest each multiple of its interval after it was configured. Frames are multipart
-// [topic][FrameHeader][payload...] as stream.proto describes.
+// nearest each multiple of its interval after it was configured, by the run files' io::Cadence
+// rules. Frames are multipart [topic][FrameHeader][payload...] as stream.proto describes.
 
 #include <cstdint>
 #include <string>
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "powderdem/config.hpp"
+#include "powderdem/io/cadence.hpp"
 #include "powderdem/simulation.hpp"
 #include "powderdem/v1/stream.pb.h"
 #include "session/temperature_grid.hpp"
@@ -35,14 +36,8 @@ class StreamSchedule {
   std::int64_t steps_until_due(const Simulation& sim) const;
 
  private:
-  struct Cadence {
-    double interval_s = 0.0;  // 0: off
-    double anchor_s = 0.0;
-    std::int64_t count = 1;
-    double next_s() const { return anchor_s + static_cast<double>(count) * interval_s; }
-  };
-  Cadence temperature_;
-  Cadence diagnostics_;
+  io::Cadence temperature_;  // never due until configured
+  io::Cadence diagnostics_;
 };
 
 struct StreamMessage {

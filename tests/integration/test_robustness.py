@@ -367,6 +367,52 @@ class BadValuesTest(RobustnessTestCase):
         self.assertEqual((cut.count, len(cut.id), cut.matched), (5, 5, self.bystander.body_count))
         self.assert_server_healthy()
 
+    def test_requests_to_a_run_that_fails_to_create_are_all_answered(self):
+        # Sizes from 20 to 40 um: the estimate (999) passes the limit, the 1031 spheres this seed
+        # places do not, so the run fails only after insertion, while the requests behind it wait.
+        d_min, d_max = 20e-6, 40e-6
+        mean_cube = (d_max**4 - d_min**4) / (4 * (d_max - d_min))
+        region = {"lower_m": {"x": 0, "y": 0, "z": 0}, "upper_m": {"x": 1e-3, "y": 5e-4, "z": 1e-3}}
+        scene = small_scenes.settle()
+        scene["domain"]["box"] = region
+        scene["populations"][0].update(diameter_min_m=d_min, diameter_max_m=d_max)
+        scene["insertions"] = [
+            {
+                "random_box": {
+                    "region": region,
+                    "target_volume_m3": 999 * math.pi / 6 * mean_cube,
+                    "shares": [{"population": "pa12", "volume_fraction": 1.0}],
+                    "seed": 7,
+                }
+            }
+        ]
+        create = request("create_run", request_id="create")
+        create.create_run.scene.CopyFrom(powderdem.load_scene(scene))
+        create.create_run.run_id = "doomed"
+        configure = request("configure_stream", request_id="configure")
+        configure.configure_stream.settings.run_id = "doomed"
+        delete = request("delete_run", request_id="delete")
+        delete.delete_run.run_id = "doomed"
+        for message in (create, configure, delete):
+            self.raw.send(message.SerializeToString())
+        received = self.raw.receive_all(3, timeout_s=10)
+        answered = sorted(reply.request_id for reply in received)
+        self.assertEqual(answered, ["configure", "create", "delete"])
+        self.assertFalse(self.raw.socket.poll(500), "one reply per request")
+        replies = {reply.request_id: reply for reply in received}
+        self.assert_error(
+            replies["create"], service_pb2.STATUS_CODE_RESOURCE_EXHAUSTED, "scene.insertions"
+        )
+        self.assertIn("1031 particles", replies["create"].error.message)
+        self.assert_error(
+            replies["configure"],
+            service_pb2.STATUS_CODE_NOT_FOUND,
+            "configure_stream.settings.run_id",
+        )
+        self.assert_error(replies["delete"], service_pb2.STATUS_CODE_NOT_FOUND, "delete_run.run_id")
+        self.assertNotIn("doomed", [run.run_id for run in self.client.list_runs()])
+        self.assert_server_healthy()
+
 
 class ConcurrentClientsTest(RobustnessTestCase):
     def test_eight_clients_query_while_a_run_steps(self):

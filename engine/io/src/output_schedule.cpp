@@ -23,10 +23,10 @@ void require_valid(const OutputSettings& settings) {
 
 }  // namespace
 
-std::int64_t Cadence::steps_until_due(double time_s, double dt_s) const {
-  // An infinite interval is never due; the cap keeps the conversion defined.
+std::int64_t steps_until(double target_s, double time_s, double dt_s) {
+  // An infinite target is never reached; the cap keeps the conversion defined.
   constexpr double kNever = static_cast<double>(std::numeric_limits<std::int64_t>::max() / 2);
-  const double steps = std::ceil((next_s() - time_s) / dt_s - 0.5);
+  const double steps = std::ceil((target_s - time_s) / dt_s - 0.5);
   return static_cast<std::int64_t>(std::clamp(steps, 1.0, kNever));
 }
 

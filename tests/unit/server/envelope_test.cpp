@@ -89,12 +89,14 @@ TEST(Envelope, DescribesCommandAndRunId) {
   describe_request(request, context);
   EXPECT_EQ(context.command, "step");
   EXPECT_EQ(context.run_id, "abc");
+  EXPECT_EQ(context.run_id_field, "step.run_id");
   EXPECT_EQ(context.request_id, "r1");
 
   request.mutable_configure_stream()->mutable_settings()->set_run_id("xyz");
   describe_request(request, context);
   EXPECT_EQ(context.command, "configure_stream");
   EXPECT_EQ(context.run_id, "xyz");
+  EXPECT_EQ(context.run_id_field, "configure_stream.settings.run_id");
 }
 
 TEST(Envelope, FinishedReplyIsStampedAndLogged) {
