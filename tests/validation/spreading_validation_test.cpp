@@ -32,7 +32,8 @@ TEST(SpreadingScene, LayerFitsUnderTheBladeAndEveryBodyIsAccountedFor) {
   double worst_clearance_m = -1.0;
   std::int64_t sampled = 0;
   while (!simulation.finished()) {
-    simulation.step(2000);
+    const auto to_end = std::llround((config.end_time_s - simulation.time_s()) / simulation.dt_s());
+    simulation.step(std::clamp<std::int64_t>(to_end, 1, 2000));  // to the end time, not past it
     if (simulation.phase() != Phase::kSpread) continue;
     const double front_x = simulation.diagnostics().blade_front_x_m;
     const BodyArrays& b = simulation.bodies();
