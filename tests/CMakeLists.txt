@@ -19,7 +19,8 @@ function(powderdem_add_gtest name)
 endfunction()
 
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/unit/* ${CMAKE_CURRENT_SOURCE_DIR}/validation ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+  ${CMAKE_CURRENT_SOURCE_DIR}/unit/* ${CMAKE_CURRENT_SOURCE_DIR}/validation ${CMAKE_CURRENT_SOURCE_DIR}/regression
+  ${CMAKE_CURRENT_SOURCE_DIR}/integration)
 foreach(dir ${test_dirs})
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
