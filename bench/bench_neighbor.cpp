@@ -24,7 +24,8 @@ Bed make_bed(int n) {
   const double side = std::cbrt(n * (3.14159 / 6.0) * d * d * d / 0.5);
   Domain domain;
   domain.upper_m = Vector3(side, side, side);
-  Bed bed{Eigen::Matrix3Xd(3, n), Eigen::VectorXd(n), std::vector<std::int32_t>(n), PeriodicBox(domain)};
+  Bed bed{Eigen::Matrix3Xd(3, n), Eigen::VectorXd(n), std::vector<std::int32_t>(n),
+          PeriodicBox(domain)};
   Random random(7);
   for (int i = 0; i < n; ++i) {
     for (int axis = 0; axis < 3; ++axis) bed.position(axis, i) = random.uniform(0.0, side);
@@ -43,7 +44,8 @@ void BM_CellList(benchmark::State& state) {
     benchmark::DoNotOptimize(pairs.a.data());
   }
   state.counters["pairs"] = static_cast<double>(pairs.size());
-  state.counters["spheres/s"] = benchmark::Counter(static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["spheres/s"] = benchmark::Counter(static_cast<double>(state.range(0)),
+                                                   benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_CellList)->Arg(5'000)->Arg(20'000)->Arg(40'000)->Unit(benchmark::kMillisecond);
 

@@ -3,8 +3,8 @@
 // and the publisher all write here, so a line is formatted first and written under a lock.
 
 #include <iosfwd>
-#include <string>
 #include <mutex>
+#include <string>
 #include <string_view>
 
 #include "powderdem/server/server_config.hpp"

@@ -158,20 +158,12 @@ Server::Server(ServerConfig config) {
 
 Server::~Server() = default;
 
-const ConnectionInfo& Server::connection() const {
-  return impl_->connection;
-}
+const ConnectionInfo& Server::connection() const { return impl_->connection; }
 
-void Server::stop() {
-  impl_->router_thread->request_stop();
-}
+void Server::stop() { impl_->router_thread->request_stop(); }
 
-bool Server::stopped() const {
-  return impl_->router->finished();
-}
+bool Server::stopped() const { return impl_->router->finished(); }
 
-void Server::wait() {
-  impl_->wait();
-}
+void Server::wait() { impl_->wait(); }
 
 }  // namespace powderdem::server

@@ -30,7 +30,8 @@ using Clock = std::chrono::steady_clock;
 constexpr const char* kUsage =
     "usage:\n"
     "  powderdem run SCENE.json --out RUN.h5 [--set field.path=value]... [--checkpoint CKPT.h5]\n"
-    "  powderdem run --restart CKPT.h5 --out RUN.h5 [--set field.path=value]... [--checkpoint CKPT.h5]\n"
+    "  powderdem run --restart CKPT.h5 --out RUN.h5 [--set field.path=value]... [--checkpoint "
+    "CKPT.h5]\n"
     "  powderdem validate SCENE.json [--set field.path=value]...\n"
     "SCENE may also name a bundled scene (e.g. 'settle', 'spread-spheres').\n";
 
@@ -52,7 +53,8 @@ Arguments parse_arguments(int argc, char** argv) {
   if (argc < 2) throw UsageError("missing command");
   Arguments a;
   a.command = argv[1];
-  if (a.command != "run" && a.command != "validate") throw UsageError("unknown command '" + a.command + "'");
+  if (a.command != "run" && a.command != "validate")
+    throw UsageError("unknown command '" + a.command + "'");
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> std::string {
@@ -77,7 +79,8 @@ Arguments parse_arguments(int argc, char** argv) {
   }
   if (a.command == "run") {
     if (a.out.empty()) throw UsageError("run needs --out RUN.h5");
-    if (a.scene.empty() == a.restart.empty()) throw UsageError("run needs either SCENE.json or --restart CKPT.h5");
+    if (a.scene.empty() == a.restart.empty())
+      throw UsageError("run needs either SCENE.json or --restart CKPT.h5");
   } else if (a.scene.empty()) {
     throw UsageError("validate needs SCENE.json");
   }
@@ -91,10 +94,12 @@ v1::Scene load_scene(const std::string& name_or_path) {
 }
 
 // `runtime_only`: a restart may change only what SetParameter may change mid-run.
-void apply_assignments(v1::Scene& s, const std::vector<std::string>& assignments, bool runtime_only) {
+void apply_assignments(v1::Scene& s, const std::vector<std::string>& assignments,
+                       bool runtime_only) {
   for (const std::string& assignment : assignments) {
     const auto equals = assignment.find('=');
-    if (equals == std::string::npos) throw UsageError("--set expects field.path=value, got '" + assignment + "'");
+    if (equals == std::string::npos)
+      throw UsageError("--set expects field.path=value, got '" + assignment + "'");
     const std::string path = assignment.substr(0, equals);
     if (runtime_only && !scene::is_runtime_parameter(path)) {
       throw ConfigError(path, "cannot change when restarting from a checkpoint");
@@ -128,14 +133,18 @@ int validate(const Arguments& args) {
   std::printf("Hertz contact    %.4g s at %.3g m/s (%s)\n", dt.hertz_contact_time_s,
               c.time_step.max_expected_speed_m_per_s, dt.limiting_contact.c_str());
   if (c.time_step.fixed_dt_s > 0.0) {
-    std::printf("time step        %.4g s (fixed; %.3g of the Rayleigh time)\n", dt.dt_s, dt.dt_s / dt.rayleigh_time_s);
+    std::printf("time step        %.4g s (fixed; %.3g of the Rayleigh time)\n", dt.dt_s,
+                dt.dt_s / dt.rayleigh_time_s);
   } else {
     std::printf("time step        %.4g s (%.3g x min of the two)\n", dt.dt_s, c.time_step.fraction);
   }
-  std::printf("steps to end     %.0f (end time %.4g s)\n", std::ceil(c.end_time_s / dt.dt_s), c.end_time_s);
+  std::printf("steps to end     %.0f (end time %.4g s)\n", std::ceil(c.end_time_s / dt.dt_s),
+              c.end_time_s);
   std::printf("particles        ~%.0f (estimated from the insertions)\n", particles);
-  std::printf("memory           ~%.1f MiB\n", estimated_memory_bytes(particles) / (1024.0 * 1024.0));
-  for (const std::string& line : resolved.derivations) std::printf("derived          %s\n", line.c_str());
+  std::printf("memory           ~%.1f MiB\n",
+              estimated_memory_bytes(particles) / (1024.0 * 1024.0));
+  for (const std::string& line : resolved.derivations)
+    std::printf("derived          %s\n", line.c_str());
   return 0;
 }
 
@@ -147,14 +156,17 @@ class Progress {
     const auto now = Clock::now();
     if (quiet_ || (!final_line && now - last_ < std::chrono::seconds(1))) return;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double rate = elapsed > 0.0 ? static_cast<double>(sim.step_index() - first_step_) / elapsed : 0.0;
+    const double rate =
+        elapsed > 0.0 ? static_cast<double>(sim.step_index() - first_step_) / elapsed : 0.0;
     const double remaining_steps = (sim.config().end_time_s - sim.time_s()) / sim.dt_s();
     const Diagnostics d = sim.diagnostics();
-    std::fprintf(stderr, "\rt = %.4e / %.4e s (%5.1f%%)  %8.0f steps/s  ETA %s  %s  bodies %lld  contacts %lld   ",
-                 sim.time_s(), sim.config().end_time_s, 100.0 * sim.time_s() / sim.config().end_time_s, rate,
-                 format_duration(rate > 0.0 ? remaining_steps / rate : INFINITY).c_str(),
-                 std::string(phase_name(d.phase)).c_str(), static_cast<long long>(d.body_count),
-                 static_cast<long long>(d.contact_count));
+    std::fprintf(
+        stderr,
+        "\rt = %.4e / %.4e s (%5.1f%%)  %8.0f steps/s  ETA %s  %s  bodies %lld  contacts %lld   ",
+        sim.time_s(), sim.config().end_time_s, 100.0 * sim.time_s() / sim.config().end_time_s, rate,
+        format_duration(rate > 0.0 ? remaining_steps / rate : INFINITY).c_str(),
+        std::string(phase_name(d.phase)).c_str(), static_cast<long long>(d.body_count),
+        static_cast<long long>(d.contact_count));
     if (final_line) std::fprintf(stderr, "\n");
     last_ = now;
   }
@@ -180,7 +192,8 @@ int run(const Arguments& args) {
     s = load_scene(args.scene);
   }
   // A restart continues the checkpoint's own scene; changes then go in as a mid-run update would.
-  const SimulationConfig saved_config = restart ? scene::resolve_scene(s).config : SimulationConfig{};
+  const SimulationConfig saved_config =
+      restart ? scene::resolve_scene(s).config : SimulationConfig{};
   apply_assignments(s, args.assignments, restart.has_value());
   const scene::ResolvedScene resolved = scene::resolve_scene(s);
   const std::string scene_json = scene::scene_to_json(s);
@@ -188,8 +201,9 @@ int run(const Arguments& args) {
   Simulation sim = restart ? Simulation(saved_config, restart->state) : Simulation(resolved.config);
   if (restart) sim.update_parameters(resolved.config);
   for (const InsertionReport::Entry& e : sim.insertion_report().entries) {
-    std::fprintf(stderr, "inserted %lld particles (%s, %.4g mm^3): %s\n", static_cast<long long>(e.placed),
-                 e.kind.c_str(), e.volume_m3 * 1e9, e.outcome.c_str());
+    std::fprintf(stderr, "inserted %lld particles (%s, %.4g mm^3): %s\n",
+                 static_cast<long long>(e.placed), e.kind.c_str(), e.volume_m3 * 1e9,
+                 e.outcome.c_str());
   }
   std::fprintf(stderr, "dt = %.4g s, %lld bodies, end time %.4g s\n", sim.dt_s(),
                static_cast<long long>(sim.bodies().size()), sim.config().end_time_s);
@@ -202,7 +216,8 @@ int run(const Arguments& args) {
   int status = 0;
   try {
     while (!sim.finished()) {
-      const std::int64_t to_end = static_cast<std::int64_t>(std::ceil((sim.config().end_time_s - sim.time_s()) / sim.dt_s() - 0.5));
+      const std::int64_t to_end = static_cast<std::int64_t>(
+          std::ceil((sim.config().end_time_s - sim.time_s()) / sim.dt_s() - 0.5));
       sim.step(std::max<std::int64_t>(1, std::min(recorder.steps_until_due(sim), to_end)));
       recorder.observe(sim);
       progress.report(sim, false);
@@ -216,12 +231,15 @@ int run(const Arguments& args) {
   progress.report(sim, true);
   if (!args.checkpoint.empty()) {
     io::write_checkpoint(args.checkpoint, scene_json, sim.save_state());
-    std::fprintf(stderr, "checkpoint written to %s at t = %.6g s\n", args.checkpoint.c_str(), sim.time_s());
+    std::fprintf(stderr, "checkpoint written to %s at t = %.6g s\n", args.checkpoint.c_str(),
+                 sim.time_s());
   }
   const Diagnostics d = sim.diagnostics();
-  std::fprintf(stderr, "wrote %s: %lld snapshots; %lld bodies left, %lld removed past x_end, %lld escaped\n",
-               args.out.c_str(), static_cast<long long>(file.snapshot_count()), static_cast<long long>(d.body_count),
-               static_cast<long long>(d.removed_past_end), static_cast<long long>(d.removed_outside));
+  std::fprintf(
+      stderr, "wrote %s: %lld snapshots; %lld bodies left, %lld removed past x_end, %lld escaped\n",
+      args.out.c_str(), static_cast<long long>(file.snapshot_count()),
+      static_cast<long long>(d.body_count), static_cast<long long>(d.removed_past_end),
+      static_cast<long long>(d.removed_outside));
   return status;
 }
 

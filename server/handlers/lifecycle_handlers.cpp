@@ -20,8 +20,9 @@ fs::path bundled_scene_path(const RouterServices& services, const std::string& n
   const std::string field = "create_run.bundled_scene";
   require_identifier(name, field);
   try {
-    return services.config.scene_dir.empty() ? scene::find_bundled_scene(name)
-                                             : scene::find_bundled_scene(name, services.config.scene_dir);
+    return services.config.scene_dir.empty()
+               ? scene::find_bundled_scene(name)
+               : scene::find_bundled_scene(name, services.config.scene_dir);
   } catch (const ConfigError& e) {
     throw_status(v1::STATUS_CODE_NOT_FOUND, field, e.what());
   }

@@ -10,9 +10,7 @@ namespace powderdem::server {
 RunRegistry::RunRegistry(RunEnvironment& environment, std::size_t max_runs)
     : environment_(environment), max_runs_(max_runs) {}
 
-RunRegistry::~RunRegistry() {
-  stop_all();
-}
+RunRegistry::~RunRegistry() { stop_all(); }
 
 bool RunRegistry::taken(const std::string& run_id) const {
   return runs_.count(run_id) > 0 ||

@@ -65,9 +65,7 @@ RunSession::RunSession(RunEnvironment& environment, std::string run_id, RunStatu
   frames_.connect(kPublisherEndpoint);
 }
 
-RunSession::~RunSession() {
-  release_output();
-}
+RunSession::~RunSession() { release_output(); }
 
 void RunSession::open(RunLaunch& launch) {
   SimulationConfig config;
@@ -430,9 +428,7 @@ void RunSession::publish(StreamMessage message) {
   }
 }
 
-void RunSession::update_status() {
-  status_.set(info());
-}
+void RunSession::update_status() { status_.set(info()); }
 
 void RunSession::measure_rate(std::int64_t steps, double seconds) {
   rate_steps_ += steps;

@@ -118,7 +118,7 @@ class RunSession {
 
   void start_output(const OutputSettings& output, const std::string& created);
   void release_output();  // closes the output file's HDF5 handles, under the I/O lock
-  void settle_state();  // after steps or a parameter change: finished, target reached
+  void settle_state();    // after steps or a parameter change: finished, target reached
   void fail(const std::string& diagnostic);
   void answer_waiter(bool target_reached, v1::StatusCode code, const std::string& message);
   v1::Reply step_reply(bool target_reached) const;

@@ -26,9 +26,7 @@ bool is_z85_digit(char c) {
   return kDigits.find(c) != std::string_view::npos;
 }
 
-bool is_space(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\n';
-}
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
 
 std::string decode_key(const std::string& z85) {
   std::string binary(32, '\0');

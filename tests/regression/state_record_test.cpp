@@ -64,8 +64,8 @@ Record record_of(const Simulation& sim) {
   r["removed_past_end"] = std::to_string(d.removed_past_end);
   r["removed_outside"] = std::to_string(d.removed_outside);
   for (const WallLoad& load : d.wall_loads) {
-    r["wall_load." + load.name] = hex_float(load.force_n.x()) + " " + hex_float(load.force_n.y()) + " " +
-                                  hex_float(load.force_n.z());
+    r["wall_load." + load.name] = hex_float(load.force_n.x()) + " " + hex_float(load.force_n.y()) +
+                                  " " + hex_float(load.force_n.z());
   }
   return r;
 }
@@ -89,7 +89,8 @@ void write_record(const std::string& path, const std::string& what, const Record
 }
 
 void check_scene(const std::string& scene_name, const std::string& what, auto&& run) {
-  const auto resolved = scene::resolve_scene(scene::load_scene_file(scene::find_bundled_scene(scene_name)));
+  const auto resolved =
+      scene::resolve_scene(scene::load_scene_file(scene::find_bundled_scene(scene_name)));
   Simulation sim(resolved.config);
   run(sim);
   const Record actual = record_of(sim);
@@ -103,13 +104,15 @@ void check_scene(const std::string& scene_name, const std::string& what, auto&& 
   for (const auto& [key, value] : expected) {
     const auto it = actual.find(key);
     EXPECT_TRUE(it != actual.end() && it->second == value)
-        << key << ": recorded " << value << ", now " << (it == actual.end() ? "missing" : it->second);
+        << key << ": recorded " << value << ", now "
+        << (it == actual.end() ? "missing" : it->second);
   }
   EXPECT_EQ(actual.size(), expected.size()) << "the record lists different fields";
 }
 
 TEST(Regression, BenchSettle5kAfter20000Steps) {
-  check_scene("bench-settle-5k", "bench-settle-5k after 20,000 steps", [](Simulation& sim) { sim.step(20'000); });
+  check_scene("bench-settle-5k", "bench-settle-5k after 20,000 steps",
+              [](Simulation& sim) { sim.step(20'000); });
 }
 
 TEST(Regression, SpreadSpheresFirst10ms) {

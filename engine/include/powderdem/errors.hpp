@@ -5,7 +5,8 @@
 
 namespace powderdem {
 
-// An invalid configuration: `field_path` names the offending scene field (e.g. "materials[0].poisson_ratio").
+// An invalid configuration: `field_path` names the offending scene field (e.g.
+// "materials[0].poisson_ratio").
 class ConfigError : public std::runtime_error {
  public:
   ConfigError(std::string field_path, const std::string& reason)

@@ -41,7 +41,8 @@ struct Diagnostics {
   Phase phase = Phase::kRun;
   std::int64_t body_count = 0;
   double kinetic_energy_j = 0.0;  // translational + rotational
-  std::int64_t contact_count = 0;  // sphere-sphere and sphere-wall contacts of the last force evaluation
+  std::int64_t contact_count =
+      0;  // sphere-sphere and sphere-wall contacts of the last force evaluation
   double max_overlap_ratio = 0.0;  // largest overlap / smaller radius
   double max_speed_m_per_s = 0.0;
   double mean_temperature_k = 0.0;
@@ -78,7 +79,7 @@ class Simulation {
   double dt_s() const;
   Phase phase() const;
   double blade_front_x_m() const;  // where the blade's front face is now
-  bool finished() const;  // time has reached config().end_time_s
+  bool finished() const;           // time has reached config().end_time_s
   const TimeStepEstimate& time_step() const;
   const BodyArrays& bodies() const;
   const SphereArrays& spheres() const;

@@ -1,6 +1,7 @@
 #pragma once
-// powderdem works in SI units everywhere: metre, kilogram, second, kelvin, newton, pascal, joule, watt.
-// Public names carry their unit as a suffix (`radius_m`, `temperature_k`) wherever it could be doubted.
+// powderdem works in SI units everywhere: metre, kilogram, second, kelvin, newton, pascal, joule,
+// watt. Public names carry their unit as a suffix (`radius_m`, `temperature_k`) wherever it could
+// be doubted.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

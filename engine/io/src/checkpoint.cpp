@@ -70,7 +70,8 @@ std::map<std::string, std::vector<T>> read_arrays(hid_t file, const char* group_
 void require_hdf5_signature(const std::filesystem::path& path) {
   std::error_code error;
   if (!std::filesystem::exists(path, error)) throw std::runtime_error("no such checkpoint file");
-  if (!std::filesystem::is_regular_file(path, error)) throw std::runtime_error("not a regular file");
+  if (!std::filesystem::is_regular_file(path, error))
+    throw std::runtime_error("not a regular file");
   constexpr std::array<char, 8> kSignature{'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
   std::array<char, 8> head{};
   std::ifstream in(path, std::ios::binary);

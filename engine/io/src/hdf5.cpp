@@ -169,8 +169,8 @@ std::optional<std::int64_t> read_integer_attribute(hid_t object, const char* nam
 Handle write_dataset(hid_t parent, const std::string& name, hid_t file_type, hid_t memory_type,
                      std::initializer_list<hsize_t> dims, const void* data) {
   const std::string what = "writing dataset '" + name + "'";
-  const Handle space = check(H5Screate_simple(static_cast<int>(dims.size()), dims.begin(), nullptr),
-                             H5Sclose, what);
+  const Handle space =
+      check(H5Screate_simple(static_cast<int>(dims.size()), dims.begin(), nullptr), H5Sclose, what);
   Handle dataset = check(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT,
                                     H5P_DEFAULT, H5P_DEFAULT),
                          H5Dclose, what);

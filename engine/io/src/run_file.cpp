@@ -91,8 +91,8 @@ struct RunFile::Impl {
     series_group = hdf5::create_group(file.get(), "series");
     for (std::size_t c = 0; c < kSeriesColumns.size(); ++c) {
       const SeriesColumn& column = kSeriesColumns[c];
-      const hid_t type = std::visit(
-          []<class T>(T Diagnostics::*) { return hdf5::file_type<T>(); }, column.field);
+      const hid_t type =
+          std::visit([]<class T>(T Diagnostics::*) { return hdf5::file_type<T>(); }, column.field);
       series[c] = create_column(series_group.get(), column.name, type, column.unit);
     }
 
@@ -130,8 +130,8 @@ struct RunFile::Impl {
     write_polyvertex(count);
     flush();
 
-    grids.push_back({std::string("/snapshots/") + name, sim.time_s(),
-                     static_cast<std::int64_t>(count)});
+    grids.push_back(
+        {std::string("/snapshots/") + name, sim.time_s(), static_cast<std::int64_t>(count)});
     write_xdmf(xdmf_path, path.filename().string(), grids);
   }
 
@@ -156,12 +156,14 @@ struct RunFile::Impl {
       std::array<Handle, 3>& columns = wall_force.emplace_back();
       for (int axis = 0; axis < 3; ++axis) {
         const std::string name = d.wall_loads[w].name + "_force_" + "xyz"[axis];
-        columns[axis] = create_column(series_group.get(), name.c_str(), hdf5::file_type<double>(), "N");
+        columns[axis] =
+            create_column(series_group.get(), name.c_str(), hdf5::file_type<double>(), "N");
       }
     }
     for (std::size_t w = 0; w < d.wall_loads.size(); ++w) {
       for (int axis = 0; axis < 3; ++axis) {
-        hdf5::append_row(wall_force[w][axis].get(), hdf5::memory_type<double>(), &d.wall_loads[w].force_n[axis]);
+        hdf5::append_row(wall_force[w][axis].get(), hdf5::memory_type<double>(),
+                         &d.wall_loads[w].force_n[axis]);
       }
     }
     flush();
@@ -183,8 +185,8 @@ struct RunFile::Impl {
 };
 
 RunFile::RunFile(const std::filesystem::path& h5_path, std::string_view scene_json)
-    : impl_(hdf5::about_file(h5_path,
-                             [&] { return std::make_unique<Impl>(h5_path, scene_json); })) {}
+    : impl_(
+          hdf5::about_file(h5_path, [&] { return std::make_unique<Impl>(h5_path, scene_json); })) {}
 
 RunFile::~RunFile() = default;
 RunFile::RunFile(RunFile&&) noexcept = default;

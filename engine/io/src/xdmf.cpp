@@ -23,9 +23,8 @@ std::string escape_xml(std::string_view text) {
   return out;
 }
 
-void write_data_item(std::ostream& xml, const std::string& h5_file_name,
-                     const std::string& dataset, std::int64_t rows, int components,
-                     Number number) {
+void write_data_item(std::ostream& xml, const std::string& h5_file_name, const std::string& dataset,
+                     std::int64_t rows, int components, Number number) {
   xml << "          <DataItem Format=\"HDF\" Dimensions=\"" << rows;
   if (components > 1) xml << ' ' << components;
   switch (number) {

@@ -29,7 +29,7 @@ inline constexpr SnapshotField radius{"radius", "m", 1, Number::kFloat64};
 inline constexpr SnapshotField temperature{"temperature", "K", 1, Number::kFloat64};
 inline constexpr SnapshotField population{"population", "1", 1, Number::kInt32};
 inline constexpr SnapshotField id{"id", "1", 1, Number::kInt64};
-inline constexpr std::array all{position, velocity, angular_velocity, radius, temperature,
+inline constexpr std::array all{position,   velocity, angular_velocity, radius, temperature,
                                 population, id};
 }  // namespace snapshot_field
 

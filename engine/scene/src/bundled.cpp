@@ -14,9 +14,10 @@ std::filesystem::path bundled_scene_dir() {
 
 std::filesystem::path find_bundled_scene(std::string_view name, const std::filesystem::path& dir) {
   // A name, not a path: a client of the server must not reach files outside the directory.
-  if (name.empty() || name.find('/') != std::string_view::npos || name.find('\\') != std::string_view::npos ||
-      name.find("..") != std::string_view::npos) {
-    throw ConfigError("scene", "'" + std::string(name) + "' is not a bundled scene name (no paths)");
+  if (name.empty() || name.find('/') != std::string_view::npos ||
+      name.find('\\') != std::string_view::npos || name.find("..") != std::string_view::npos) {
+    throw ConfigError("scene",
+                      "'" + std::string(name) + "' is not a bundled scene name (no paths)");
   }
   const std::filesystem::path file = dir / (std::string(name) + ".json");
   std::error_code error;
@@ -28,8 +29,8 @@ std::filesystem::path find_bundled_scene(std::string_view name, const std::files
   std::sort(available.begin(), available.end());
   std::string list;
   for (const std::string& a : available) list += (list.empty() ? "" : ", ") + a;
-  throw ConfigError("scene", "no bundled scene named '" + std::string(name) + "' in " + dir.string() +
-                                 "; available: " + (list.empty() ? "none" : list));
+  throw ConfigError("scene", "no bundled scene named '" + std::string(name) + "' in " +
+                                 dir.string() + "; available: " + (list.empty() ? "none" : list));
 }
 
 }  // namespace powderdem::scene

@@ -10,7 +10,8 @@
 namespace powderdem::scene::internal {
 namespace {
 
-constexpr double table1_d50_m = 29.6e-6;  // the reference diameter when no population uses a material
+constexpr double table1_d50_m =
+    29.6e-6;  // the reference diameter when no population uses a material
 
 void set_vector(v1::Vector3& out, const Vector3& in) {
   out.set_x(in.x());
@@ -26,12 +27,14 @@ void fill_material(v1::Material& m) {
     m.set_physical_youngs_modulus_pa(table1.physical_youngs_modulus_pa);
   if (!m.has_poisson_ratio()) m.set_poisson_ratio(table1.poisson_ratio);
   if (!m.has_friction_coefficient()) m.set_friction_coefficient(table1.friction_coefficient);
-  if (!m.has_surface_energy_j_per_m2()) m.set_surface_energy_j_per_m2(table1.surface_energy_j_per_m2);
+  if (!m.has_surface_energy_j_per_m2())
+    m.set_surface_energy_j_per_m2(table1.surface_energy_j_per_m2);
   if (m.dissipation_case() == v1::Material::DISSIPATION_NOT_SET)
     m.set_normal_dissipation_s(table1.normal_dissipation_s);
   if (!m.has_melting_temperature_k()) m.set_melting_temperature_k(table1.melting_temperature_k);
   if (!m.has_transition_width_k()) m.set_transition_width_k(table1.transition_width_k);
-  if (!m.has_heat_capacity_j_per_kg_k()) m.set_heat_capacity_j_per_kg_k(table1.heat_capacity_j_per_kg_k);
+  if (!m.has_heat_capacity_j_per_kg_k())
+    m.set_heat_capacity_j_per_kg_k(table1.heat_capacity_j_per_kg_k);
   if (!m.has_thermal_conductivity_w_per_m_k())
     m.set_thermal_conductivity_w_per_m_k(table1.thermal_conductivity_w_per_m_k);
   if (!m.has_emissivity()) m.set_emissivity(table1.emissivity);
@@ -45,8 +48,8 @@ void fill_reference(std::string& reference, const std::string& first) {
   if (reference.empty()) reference = first;
 }
 
-
-void fill_insertion(v1::Insertion& insertion, const std::map<std::string, double>& population_temperature_k,
+void fill_insertion(v1::Insertion& insertion,
+                    const std::map<std::string, double>& population_temperature_k,
                     const std::string& first_population) {
   if (insertion.has_random_box()) {
     const RandomBoxInsertion defaults;
@@ -119,7 +122,8 @@ v1::Scene with_defaults(const v1::Scene& scene) {
     if (!p.has_diameter_max_m()) p.set_diameter_max_m(population_defaults.diameter_max_m);
     if (!p.has_temperature_k()) p.set_temperature_k(population_defaults.temperature_k);
   }
-  const std::string first_population = s.populations().empty() ? std::string() : s.populations(0).name();
+  const std::string first_population =
+      s.populations().empty() ? std::string() : s.populations(0).name();
 
   for (v1::Material& m : *s.mutable_materials()) {
     if (!m.has_restitution() || m.restitution().has_reference_diameter_m()) continue;
@@ -131,11 +135,13 @@ v1::Scene with_defaults(const v1::Scene& scene) {
     models.set_tangential(v1::TANGENTIAL_MODEL_MINDLIN);
   if (models.adhesion() == v1::ADHESION_MODEL_UNSPECIFIED) {
     // JKR costs a wider neighbour search, so it is only switched on where some gamma is non-zero.
-    const bool sticky = std::any_of(s.materials().begin(), s.materials().end(),
-                                    [](const v1::Material& m) { return m.surface_energy_j_per_m2() > 0.0; });
+    const bool sticky =
+        std::any_of(s.materials().begin(), s.materials().end(),
+                    [](const v1::Material& m) { return m.surface_energy_j_per_m2() > 0.0; });
     models.set_adhesion(sticky ? v1::ADHESION_MODEL_JKR : v1::ADHESION_MODEL_NONE);
   }
-  if (!models.has_thermal_softening()) models.set_thermal_softening(engine_defaults.models.thermal_softening);
+  if (!models.has_thermal_softening())
+    models.set_thermal_softening(engine_defaults.models.thermal_softening);
   if (!models.has_modulus_floor_fraction()) {
     models.set_modulus_floor_fraction(engine_defaults.models.modulus_floor_fraction);
   }
@@ -167,7 +173,8 @@ v1::Scene with_defaults(const v1::Scene& scene) {
                                                       : s.populations(0).temperature_k());
     }
     if (!blade.has_height_m()) {
-      const double bottom_z = (s.has_substrate() ? s.substrate().z_m() : box.lower_m().z()) + blade.gap_m();
+      const double bottom_z =
+          (s.has_substrate() ? s.substrate().z_m() : box.lower_m().z()) + blade.gap_m();
       blade.set_height_m(box.upper_m().z() - bottom_z);
     }
   }
@@ -179,7 +186,8 @@ v1::Scene with_defaults(const v1::Scene& scene) {
     fill_insertion(insertion, population_temperature_k, first_population);
   }
 
-  if (!s.has_gravity_m_per_s2()) set_vector(*s.mutable_gravity_m_per_s2(), engine_defaults.gravity_m_per_s2);
+  if (!s.has_gravity_m_per_s2())
+    set_vector(*s.mutable_gravity_m_per_s2(), engine_defaults.gravity_m_per_s2);
 
   v1::TimeStep& time_step = *s.mutable_time_step();
   if (!time_step.has_fixed_dt_s()) time_step.set_fixed_dt_s(engine_defaults.time_step.fixed_dt_s);
@@ -189,19 +197,24 @@ v1::Scene with_defaults(const v1::Scene& scene) {
   }
 
   v1::Guards& guards = *s.mutable_guards();
-  if (!guards.has_max_overlap_ratio()) guards.set_max_overlap_ratio(engine_defaults.guards.max_overlap_ratio);
-  if (!guards.has_max_speed_m_per_s()) guards.set_max_speed_m_per_s(engine_defaults.guards.max_speed_m_per_s);
+  if (!guards.has_max_overlap_ratio())
+    guards.set_max_overlap_ratio(engine_defaults.guards.max_overlap_ratio);
+  if (!guards.has_max_speed_m_per_s())
+    guards.set_max_speed_m_per_s(engine_defaults.guards.max_speed_m_per_s);
   if (!guards.has_check_interval_steps())
     guards.set_check_interval_steps(engine_defaults.guards.check_interval_steps);
 
   const OutputSettings output_defaults;
   v1::Output& output = *s.mutable_output();
-  if (!output.has_snapshot_interval_s()) output.set_snapshot_interval_s(output_defaults.snapshot_interval_s);
-  if (!output.has_series_interval_s()) output.set_series_interval_s(output_defaults.series_interval_s);
+  if (!output.has_snapshot_interval_s())
+    output.set_snapshot_interval_s(output_defaults.snapshot_interval_s);
+  if (!output.has_series_interval_s())
+    output.set_series_interval_s(output_defaults.series_interval_s);
 
   if (!s.has_skin_m() && !s.populations().empty()) {
     double largest_m = 0.0;
-    for (const v1::Population& p : s.populations()) largest_m = std::max(largest_m, p.diameter_max_m());
+    for (const v1::Population& p : s.populations())
+      largest_m = std::max(largest_m, p.diameter_max_m());
     s.set_skin_m(0.1 * largest_m);  // what the engine takes for skin_m = 0
   }
   return s;

@@ -43,11 +43,14 @@ std::vector<PathStep> parse_field_path(std::string_view path) {
     std::string_view piece = rest.substr(0, dot);
     PathStep step;
     if (const auto open = piece.find('['); open != std::string_view::npos) {
-      if (piece.back() != ']') throw malformed("expected ']' at the end of '" + std::string(piece) + "'");
+      if (piece.back() != ']')
+        throw malformed("expected ']' at the end of '" + std::string(piece) + "'");
       const std::string_view digits = piece.substr(open + 1, piece.size() - open - 2);
       int index = 0;
-      const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
-      if (digits.empty() || error != std::errc() || end != digits.data() + digits.size() || index < 0) {
+      const auto [end, error] =
+          std::from_chars(digits.data(), digits.data() + digits.size(), index);
+      if (digits.empty() || error != std::errc() || end != digits.data() + digits.size() ||
+          index < 0) {
         throw malformed("'" + std::string(digits) + "' is not an index");
       }
       step.index = index;
@@ -65,7 +68,8 @@ std::vector<PathStep> parse_field_path(std::string_view path) {
 std::string format_field_path(const std::vector<PathStep>& steps, std::size_t count) {
   std::string path;
   for (std::size_t i = 0; i < count; ++i) {
-    const std::string piece = steps[i].index ? indexed(steps[i].field, *steps[i].index) : steps[i].field;
+    const std::string piece =
+        steps[i].index ? indexed(steps[i].field, *steps[i].index) : steps[i].field;
     path = join(path, piece);
   }
   return path;
@@ -81,12 +85,13 @@ using google::protobuf::Message;
 using google::protobuf::Reflection;
 using internal::PathStep;
 
-const FieldDescriptor& find_field(const Descriptor& type, const PathStep& step, std::string_view path) {
+const FieldDescriptor& find_field(const Descriptor& type, const PathStep& step,
+                                  std::string_view path) {
   if (const FieldDescriptor* field = type.FindFieldByName(step.field)) return *field;
   std::string known;
   for (int f = 0; f < type.field_count(); ++f) known += (f ? ", " : "") + type.field(f)->name();
-  throw ConfigError(std::string(path),
-                    "unknown field '" + step.field + "' in " + type.name() + " (fields: " + known + ")");
+  throw ConfigError(std::string(path), "unknown field '" + step.field + "' in " + type.name() +
+                                           " (fields: " + known + ")");
 }
 
 // A field reached through the path: the message holding it, and which entry of a repeated field
@@ -101,20 +106,22 @@ struct Location {
 void check_index(const Message& parent, const FieldDescriptor& field, const PathStep& step,
                  std::string_view path) {
   if (step.index && !field.is_repeated()) {
-    throw ConfigError(std::string(path), "'" + step.field + "' is not a repeated field and takes no index");
+    throw ConfigError(std::string(path),
+                      "'" + step.field + "' is not a repeated field and takes no index");
   }
   if (!step.index) return;
   const int size = parent.GetReflection()->FieldSize(parent, &field);
   if (*step.index >= size) {
-    throw ConfigError(std::string(path), "index " + std::to_string(*step.index) + " is out of range: '" +
-                                             step.field + "' has " + std::to_string(size) + " entries");
+    throw ConfigError(std::string(path), "index " + std::to_string(*step.index) +
+                                             " is out of range: '" + step.field + "' has " +
+                                             std::to_string(size) + " entries");
   }
 }
 
 // The field step i names, checked: the last step may name anything, earlier ones a message to
 // walk into (with an index when repeated).
-const FieldDescriptor& step_field(const Message& message, const std::vector<PathStep>& steps, std::size_t i,
-                                  std::string_view path) {
+const FieldDescriptor& step_field(const Message& message, const std::vector<PathStep>& steps,
+                                  std::size_t i, std::string_view path) {
   const FieldDescriptor& field = find_field(*message.GetDescriptor(), steps[i], path);
   check_index(message, field, steps[i], path);
   if (i + 1 == steps.size()) return field;
@@ -122,7 +129,8 @@ const FieldDescriptor& step_field(const Message& message, const std::vector<Path
     throw ConfigError(std::string(path), "'" + steps[i].field + "' is a scalar and has no fields");
   }
   if (field.is_repeated() && !steps[i].index) {
-    throw ConfigError(std::string(path), "'" + steps[i].field + "' is repeated: give an index, e.g. " +
+    throw ConfigError(std::string(path), "'" + steps[i].field +
+                                             "' is repeated: give an index, e.g. " +
                                              internal::indexed(steps[i].field, 0));
   }
   return field;
@@ -130,14 +138,16 @@ const FieldDescriptor& step_field(const Message& message, const std::vector<Path
 
 // Walks to the last step, creating the singular messages on the way (as writing a field in JSON
 // would; a oneof member on the way becomes the selected one).
-Location<Message> locate_for_write(Message& root, const std::vector<PathStep>& steps, std::string_view path) {
+Location<Message> locate_for_write(Message& root, const std::vector<PathStep>& steps,
+                                   std::string_view path) {
   Message* message = &root;
   for (std::size_t i = 0;; ++i) {
     const FieldDescriptor& field = step_field(*message, steps, i, path);
     if (i + 1 == steps.size()) return {message, &field, steps[i].index};
     const Reflection& reflection = *message->GetReflection();
-    message = field.is_repeated() ? reflection.MutableRepeatedMessage(message, &field, *steps[i].index)
-                                  : reflection.MutableMessage(message, &field);
+    message = field.is_repeated()
+                  ? reflection.MutableRepeatedMessage(message, &field, *steps[i].index)
+                  : reflection.MutableMessage(message, &field);
   }
 }
 
@@ -156,11 +166,11 @@ Location<const Message> locate_for_read(const Message& root, const std::vector<P
     // absent by meaning (no blade, no substrate, another member of a oneof chosen), except
     // plain vectors and boxes, whose unset value is zero.
     const bool absent_by_meaning =
-        field.containing_oneof() != nullptr ||
-        (field.message_type() != v1::Vector3::descriptor() && field.message_type() != v1::Box::descriptor());
+        field.containing_oneof() != nullptr || (field.message_type() != v1::Vector3::descriptor() &&
+                                                field.message_type() != v1::Box::descriptor());
     if (!reflection.HasField(*message, &field) && absent_by_meaning) {
-      throw ConfigError(std::string(path),
-                        "'" + internal::format_field_path(steps, i + 1) + "' is not set in the scene");
+      throw ConfigError(std::string(path), "'" + internal::format_field_path(steps, i + 1) +
+                                               "' is not set in the scene");
     }
     message = &reflection.GetMessage(*message, &field);
   }
@@ -170,22 +180,15 @@ std::string type_name(const FieldDescriptor& field) {
   if (field.is_repeated()) return "a repeated field";
   switch (field.cpp_type()) {
     case FieldDescriptor::CPPTYPE_DOUBLE:
-    case FieldDescriptor::CPPTYPE_FLOAT:
-      return "a number";
+    case FieldDescriptor::CPPTYPE_FLOAT: return "a number";
     case FieldDescriptor::CPPTYPE_INT32:
-    case FieldDescriptor::CPPTYPE_INT64:
-      return "an integer";
+    case FieldDescriptor::CPPTYPE_INT64: return "an integer";
     case FieldDescriptor::CPPTYPE_UINT32:
-    case FieldDescriptor::CPPTYPE_UINT64:
-      return "a non-negative integer";
-    case FieldDescriptor::CPPTYPE_BOOL:
-      return "a boolean";
-    case FieldDescriptor::CPPTYPE_STRING:
-      return "a string";
-    case FieldDescriptor::CPPTYPE_ENUM:
-      return "an enum";
-    case FieldDescriptor::CPPTYPE_MESSAGE:
-      return "a message";
+    case FieldDescriptor::CPPTYPE_UINT64: return "a non-negative integer";
+    case FieldDescriptor::CPPTYPE_BOOL: return "a boolean";
+    case FieldDescriptor::CPPTYPE_STRING: return "a string";
+    case FieldDescriptor::CPPTYPE_ENUM: return "an enum";
+    case FieldDescriptor::CPPTYPE_MESSAGE: return "a message";
   }
   return "a field";
 }
@@ -215,8 +218,8 @@ std::optional<double> as_double(const FieldValue& value) {
   return std::nullopt;
 }
 
-const google::protobuf::EnumValueDescriptor* find_enum_value(const google::protobuf::EnumDescriptor& type,
-                                                             std::string_view name) {
+const google::protobuf::EnumValueDescriptor* find_enum_value(
+    const google::protobuf::EnumDescriptor& type, std::string_view name) {
   if (const auto* value = type.FindValueByName(std::string(name))) return value;
   // Short names: "jkr" for ADHESION_MODEL_JKR, matched without regard to case.
   for (int v = 0; v < type.value_count(); ++v) {
@@ -224,21 +227,23 @@ const google::protobuf::EnumValueDescriptor* find_enum_value(const google::proto
     if (full.size() <= name.size() || full[full.size() - name.size() - 1] != '_') continue;
     bool same = true;
     for (std::size_t c = 0; c < name.size() && same; ++c) {
-      same = std::toupper(static_cast<unsigned char>(name[c])) == full[full.size() - name.size() + c];
+      same =
+          std::toupper(static_cast<unsigned char>(name[c])) == full[full.size() - name.size() + c];
     }
     if (same) return type.value(v);
   }
   return nullptr;
 }
 
-[[noreturn]] void mismatch(std::string_view path, const FieldDescriptor& field, const std::string& got) {
+[[noreturn]] void mismatch(std::string_view path, const FieldDescriptor& field,
+                           const std::string& got) {
   throw ConfigError(std::string(path), "expected " + type_name(field) + ", got " + got);
 }
 
 // A string for a message field is JSON: an object for one message, an array for a whole
 // repeated field. The field is replaced, not merged, so the result does not depend on its past.
-void set_message_from_json(const Location<Message>& at, const std::string& json, std::string_view path,
-                           std::string_view parent_path) {
+void set_message_from_json(const Location<Message>& at, const std::string& json,
+                           std::string_view path, std::string_view parent_path) {
   const Reflection& reflection = *at.parent->GetReflection();
   if (at.field->is_repeated() && !at.index) {
     // Parsed as the parent's field, so that errors name the entry: "walls[1].normal.x".
@@ -271,7 +276,8 @@ void set_value(const Location<Message>& at, const FieldValue& value, std::string
     if (!i) mismatch(path, field, value_kind(value));
     if (*i < low || *i > high) {
       throw ConfigError(std::string(path), "must be in [" + std::to_string(low) + ", " +
-                                               std::to_string(high) + "], got " + std::to_string(*i));
+                                               std::to_string(high) + "], got " +
+                                               std::to_string(*i));
     }
     return *i;
   };
@@ -288,14 +294,15 @@ void set_value(const Location<Message>& at, const FieldValue& value, std::string
       return;
     }
     case FieldDescriptor::CPPTYPE_INT32:
-      reflection.SetInt32(parent, &field,
-                          static_cast<std::int32_t>(integer_in(std::numeric_limits<std::int32_t>::min(),
-                                                               std::numeric_limits<std::int32_t>::max())));
+      reflection.SetInt32(
+          parent, &field,
+          static_cast<std::int32_t>(integer_in(std::numeric_limits<std::int32_t>::min(),
+                                               std::numeric_limits<std::int32_t>::max())));
       return;
     case FieldDescriptor::CPPTYPE_INT64:
-      reflection.SetInt64(
-          parent, &field,
-          integer_in(std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max()));
+      reflection.SetInt64(parent, &field,
+                          integer_in(std::numeric_limits<std::int64_t>::min(),
+                                     std::numeric_limits<std::int64_t>::max()));
       return;
     case FieldDescriptor::CPPTYPE_UINT32:
       reflection.SetUInt32(
@@ -324,23 +331,24 @@ void set_value(const Location<Message>& at, const FieldValue& value, std::string
       const google::protobuf::EnumValueDescriptor* chosen = nullptr;
       if (const auto* name = std::get_if<std::string>(&value)) {
         chosen = find_enum_value(type, *name);
-      } else if (const auto number = as_integer(value); number &&
-                                                        *number >= std::numeric_limits<int>::min() &&
-                                                        *number <= std::numeric_limits<int>::max()) {
+      } else if (const auto number = as_integer(value);
+                 number && *number >= std::numeric_limits<int>::min() &&
+                 *number <= std::numeric_limits<int>::max()) {
         chosen = type.FindValueByNumber(static_cast<int>(*number));
       } else {
         mismatch(path, field, value_kind(value));
       }
       if (!chosen) {
         std::string names;
-        for (int v = 0; v < type.value_count(); ++v) names += (v ? ", " : "") + type.value(v)->name();
-        throw ConfigError(std::string(path), "not a value of " + type.name() + " (values: " + names + ")");
+        for (int v = 0; v < type.value_count(); ++v)
+          names += (v ? ", " : "") + type.value(v)->name();
+        throw ConfigError(std::string(path),
+                          "not a value of " + type.name() + " (values: " + names + ")");
       }
       reflection.SetEnum(parent, &field, chosen);
       return;
     }
-    case FieldDescriptor::CPPTYPE_MESSAGE:
-      break;
+    case FieldDescriptor::CPPTYPE_MESSAGE: break;
   }
 }
 
@@ -369,7 +377,8 @@ FieldValue parse_text(const FieldDescriptor& field, std::string_view text, std::
     case FieldDescriptor::CPPTYPE_UINT32:
     case FieldDescriptor::CPPTYPE_UINT64:
       if (const auto i = parse_number<std::int64_t>(text)) return *i;
-      if (const auto d = parse_number<double>(text)) return *d;  // "1e3": taken when it is a whole number
+      if (const auto d = parse_number<double>(text))
+        return *d;  // "1e3": taken when it is a whole number
       throw bad_text();
     case FieldDescriptor::CPPTYPE_BOOL:
       if (text == "true") return true;
@@ -379,8 +388,7 @@ FieldValue parse_text(const FieldDescriptor& field, std::string_view text, std::
       if (const auto i = parse_number<std::int64_t>(text)) return *i;
       return std::string(text);
     case FieldDescriptor::CPPTYPE_STRING:
-    case FieldDescriptor::CPPTYPE_MESSAGE:
-      return std::string(text);
+    case FieldDescriptor::CPPTYPE_MESSAGE: return std::string(text);
   }
   throw bad_text();
 }
@@ -408,13 +416,15 @@ void set_scene_field_text(v1::Scene& scene, std::string_view path, std::string_v
   const Location<Message> at = locate_for_write(updated, steps, path);
   const FieldDescriptor& field = *at.field;
   // Seeds may use all 64 bits, beyond what FieldValue's int64 holds.
-  const auto full_width = field.cpp_type() == FieldDescriptor::CPPTYPE_UINT64 && !field.is_repeated()
-                              ? parse_number<std::uint64_t>(text)
-                              : std::nullopt;
+  const auto full_width =
+      field.cpp_type() == FieldDescriptor::CPPTYPE_UINT64 && !field.is_repeated()
+          ? parse_number<std::uint64_t>(text)
+          : std::nullopt;
   if (full_width) {
     at.parent->GetReflection()->SetUInt64(at.parent, at.field, *full_width);
   } else {
-    set_value(at, parse_text(field, text, path), path, internal::format_field_path(steps, steps.size() - 1));
+    set_value(at, parse_text(field, text, path), path,
+              internal::format_field_path(steps, steps.size() - 1));
   }
   scene = std::move(updated);
 }
@@ -425,7 +435,8 @@ FieldValue get_scene_field(const v1::Scene& scene, std::string_view path) {
   const Location<const Message> at = locate_for_read(effective, steps, path);
   const FieldDescriptor& field = *at.field;
   if (field.cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE || (field.is_repeated() && !at.index)) {
-    throw ConfigError(std::string(path), "is " + type_name(field) + ", not a scalar; name one of its fields");
+    throw ConfigError(std::string(path),
+                      "is " + type_name(field) + ", not a scalar; name one of its fields");
   }
   const Message& parent = *at.parent;
   const Reflection& reflection = *parent.GetReflection();
@@ -435,16 +446,12 @@ FieldValue get_scene_field(const v1::Scene& scene, std::string_view path) {
                                              : "not set in the scene, and it has no default");
   }
   switch (field.cpp_type()) {
-    case FieldDescriptor::CPPTYPE_DOUBLE:
-      return reflection.GetDouble(parent, &field);
+    case FieldDescriptor::CPPTYPE_DOUBLE: return reflection.GetDouble(parent, &field);
     case FieldDescriptor::CPPTYPE_FLOAT:
       return static_cast<double>(reflection.GetFloat(parent, &field));
-    case FieldDescriptor::CPPTYPE_INT32:
-      return std::int64_t{reflection.GetInt32(parent, &field)};
-    case FieldDescriptor::CPPTYPE_INT64:
-      return reflection.GetInt64(parent, &field);
-    case FieldDescriptor::CPPTYPE_UINT32:
-      return std::int64_t{reflection.GetUInt32(parent, &field)};
+    case FieldDescriptor::CPPTYPE_INT32: return std::int64_t{reflection.GetInt32(parent, &field)};
+    case FieldDescriptor::CPPTYPE_INT64: return reflection.GetInt64(parent, &field);
+    case FieldDescriptor::CPPTYPE_UINT32: return std::int64_t{reflection.GetUInt32(parent, &field)};
     case FieldDescriptor::CPPTYPE_UINT64: {
       const std::uint64_t u = reflection.GetUInt64(parent, &field);
       if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
@@ -453,14 +460,10 @@ FieldValue get_scene_field(const v1::Scene& scene, std::string_view path) {
       }
       return static_cast<std::int64_t>(u);
     }
-    case FieldDescriptor::CPPTYPE_BOOL:
-      return reflection.GetBool(parent, &field);
-    case FieldDescriptor::CPPTYPE_STRING:
-      return reflection.GetString(parent, &field);
-    case FieldDescriptor::CPPTYPE_ENUM:
-      return reflection.GetEnum(parent, &field)->name();
-    case FieldDescriptor::CPPTYPE_MESSAGE:
-      break;
+    case FieldDescriptor::CPPTYPE_BOOL: return reflection.GetBool(parent, &field);
+    case FieldDescriptor::CPPTYPE_STRING: return reflection.GetString(parent, &field);
+    case FieldDescriptor::CPPTYPE_ENUM: return reflection.GetEnum(parent, &field)->name();
+    case FieldDescriptor::CPPTYPE_MESSAGE: break;
   }
   throw ConfigError(std::string(path), "not a scalar");
 }
@@ -484,15 +487,17 @@ bool is_runtime_parameter(std::string_view path) {
     type = field->message_type();
   }
   auto within = [&shape](std::string_view prefix) {
-    return shape == prefix || (shape.size() > prefix.size() && shape.compare(0, prefix.size(), prefix) == 0 &&
-                               shape[prefix.size()] == '.');
+    return shape == prefix ||
+           (shape.size() > prefix.size() && shape.compare(0, prefix.size(), prefix) == 0 &&
+            shape[prefix.size()] == '.');
   };
   constexpr std::array<std::string_view, 10> fields{
       "blade.speed_m_per_s",          "blade.gap_m",        "blade.stop_x_m",
       "blade.temperature_k",          "blade.start_time_s", "substrate.temperature_k",
       "walls.temperature_k",          "end_time_s",         "models.thermal_softening",
       "models.modulus_floor_fraction"};
-  constexpr std::array<std::string_view, 4> sections{"time_step", "output", "guards", "gravity_m_per_s2"};
+  constexpr std::array<std::string_view, 4> sections{"time_step", "output", "guards",
+                                                     "gravity_m_per_s2"};
   for (std::string_view f : fields) {
     if (shape == f) return true;
   }

@@ -72,28 +72,33 @@ ConfigError translate_parse_error(std::string_view message, std::string_view pre
       constexpr std::string_view value_marker = "invalid value ";
       constexpr std::string_view type_marker = " for type ";
       const auto type_at = reason.rfind(type_marker);
-      if (reason.substr(0, value_marker.size()) == value_marker && type_at != std::string_view::npos) {
+      if (reason.substr(0, value_marker.size()) == value_marker &&
+          type_at != std::string_view::npos) {
         const auto value = reason.substr(value_marker.size(), type_at - value_marker.size());
         return ConfigError(std::move(path),
-                           "expected " + describe_expected_type(reason.substr(type_at + type_marker.size())) +
+                           "expected " +
+                               describe_expected_type(reason.substr(type_at + type_marker.size())) +
                                ", got " + std::string(value));
       }
       return ConfigError(path.empty() ? "json" : std::move(path), std::string(reason));
     }
   }
-  return ConfigError(prefix.empty() ? "json" : std::string(prefix), "invalid JSON: " + std::string(message));
+  return ConfigError(prefix.empty() ? "json" : std::string(prefix),
+                     "invalid JSON: " + std::string(message));
 }
 
 }  // namespace
 
-void parse_json_into(std::string_view json, google::protobuf::Message& message, std::string_view prefix) {
+void parse_json_into(std::string_view json, google::protobuf::Message& message,
+                     std::string_view prefix) {
   google::protobuf::util::JsonParseOptions options;
   options.ignore_unknown_fields = false;
   message.Clear();
   const auto status = google::protobuf::util::JsonStringToMessage(
       google::protobuf::StringPiece(json.data(), json.size()), &message, options);
   if (!status.ok())
-    throw translate_parse_error(std::string_view(status.message().data(), status.message().size()), prefix);
+    throw translate_parse_error(std::string_view(status.message().data(), status.message().size()),
+                                prefix);
 }
 
 }  // namespace internal
@@ -116,7 +121,8 @@ v1::Scene load_scene_file(const std::filesystem::path& path) {
     return parse_scene_json(text.str());
   } catch (const ConfigError& e) {
     const std::string what = e.what();
-    throw ConfigError(e.field_path(), what.substr(e.field_path().size() + 2) + " (in " + path.string() + ")");
+    throw ConfigError(e.field_path(),
+                      what.substr(e.field_path().size() + 2) + " (in " + path.string() + ")");
   }
 }
 
@@ -126,7 +132,8 @@ std::string scene_to_json(const v1::Scene& scene) {
   options.preserve_proto_field_names = true;
   std::string json;
   const auto status = google::protobuf::util::MessageToJsonString(scene, &json, options);
-  if (!status.ok()) throw ConfigError("scene", std::string(status.message().data(), status.message().size()));
+  if (!status.ok())
+    throw ConfigError("scene", std::string(status.message().data(), status.message().size()));
   return json;
 }
 

@@ -53,20 +53,22 @@ struct Interval {
   bool high_closed;
 };
 
-double within(double value, const std::string& path, const Interval& range, const std::string& note = "") {
+double within(double value, const std::string& path, const Interval& range,
+              const std::string& note = "") {
   const bool above = range.low_closed ? value >= range.low : value > range.low;
   const bool below = range.high_closed ? value <= range.high : value < range.high;
   if (!above || !below) {
-    reject(path, "must be in " + std::string(range.low_closed ? "[" : "(") + format_number(range.low) + ", " +
-                     format_number(range.high) + (range.high_closed ? "]" : ")") + note + ", got " +
-                     format_number(value));
+    reject(path, "must be in " + std::string(range.low_closed ? "[" : "(") +
+                     format_number(range.low) + ", " + format_number(range.high) +
+                     (range.high_closed ? "]" : ")") + note + ", got " + format_number(value));
   }
   return value;
 }
 
 double at_least(double value, const std::string& path, double bound, const std::string& what) {
   if (!(value >= bound)) {
-    reject(path, "must be >= " + what + " (" + format_number(bound) + "), got " + format_number(value));
+    reject(path,
+           "must be >= " + what + " (" + format_number(bound) + "), got " + format_number(value));
   }
   return value;
 }
@@ -135,7 +137,8 @@ class NameTable {
 // itself, ((1 - nu^2)/E + (1 - nu^2)/E)^-1.
 CollisionPartners equal_spheres(const Material& m, double diameter_m) {
   const double radius_m = 0.5 * diameter_m;
-  const double mass_kg = m.density_kg_per_m3 * 4.0 / 3.0 * units::pi * radius_m * radius_m * radius_m;
+  const double mass_kg =
+      m.density_kg_per_m3 * 4.0 / 3.0 * units::pi * radius_m * radius_m * radius_m;
   return {0.5 * mass_kg, 0.5 * radius_m,
           m.youngs_modulus_pa / (2.0 * (1.0 - m.poisson_ratio * m.poisson_ratio))};
 }
@@ -147,55 +150,66 @@ Material convert_material(const v1::Material& in, const std::string& path) {
   m.youngs_modulus_pa = positive(in.youngs_modulus_pa(), join(path, "youngs_modulus_pa"));
   m.physical_youngs_modulus_pa =
       positive(in.physical_youngs_modulus_pa(), join(path, "physical_youngs_modulus_pa"));
-  m.poisson_ratio = within(in.poisson_ratio(), join(path, "poisson_ratio"), {0.0, 0.5, true, false});
-  m.friction_coefficient = non_negative(in.friction_coefficient(), join(path, "friction_coefficient"));
+  m.poisson_ratio =
+      within(in.poisson_ratio(), join(path, "poisson_ratio"), {0.0, 0.5, true, false});
+  m.friction_coefficient =
+      non_negative(in.friction_coefficient(), join(path, "friction_coefficient"));
   m.surface_energy_j_per_m2 =
       non_negative(in.surface_energy_j_per_m2(), join(path, "surface_energy_j_per_m2"));
-  m.melting_temperature_k = positive(in.melting_temperature_k(), join(path, "melting_temperature_k"));
+  m.melting_temperature_k =
+      positive(in.melting_temperature_k(), join(path, "melting_temperature_k"));
   m.transition_width_k = positive(in.transition_width_k(), join(path, "transition_width_k"));
   m.heat_capacity_j_per_kg_k =
       positive(in.heat_capacity_j_per_kg_k(), join(path, "heat_capacity_j_per_kg_k"));
-  m.thermal_conductivity_w_per_m_k =
-      non_negative(in.thermal_conductivity_w_per_m_k(), join(path, "thermal_conductivity_w_per_m_k"));
+  m.thermal_conductivity_w_per_m_k = non_negative(in.thermal_conductivity_w_per_m_k(),
+                                                  join(path, "thermal_conductivity_w_per_m_k"));
   m.emissivity = within(in.emissivity(), join(path, "emissivity"), {0.0, 1.0, true, true});
-  m.latent_heat_j_per_kg = non_negative(in.latent_heat_j_per_kg(), join(path, "latent_heat_j_per_kg"));
-  m.convection_coefficient_w_per_m2_k =
-      non_negative(in.convection_coefficient_w_per_m2_k(), join(path, "convection_coefficient_w_per_m2_k"));
+  m.latent_heat_j_per_kg =
+      non_negative(in.latent_heat_j_per_kg(), join(path, "latent_heat_j_per_kg"));
+  m.convection_coefficient_w_per_m2_k = non_negative(
+      in.convection_coefficient_w_per_m2_k(), join(path, "convection_coefficient_w_per_m2_k"));
   if (in.has_restitution()) {
     const v1::RestitutionTarget& target = in.restitution();
     const std::string target_path = join(path, "restitution");
-    const double e = within(target.coefficient(), join(target_path, "coefficient"), {0.0, 1.0, false, false});
-    const double speed = positive(target.impact_speed_m_per_s(), join(target_path, "impact_speed_m_per_s"));
+    const double e =
+        within(target.coefficient(), join(target_path, "coefficient"), {0.0, 1.0, false, false});
+    const double speed =
+        positive(target.impact_speed_m_per_s(), join(target_path, "impact_speed_m_per_s"));
     const double diameter =
         positive(target.reference_diameter_m(), join(target_path, "reference_diameter_m"));
     m.normal_dissipation_s = dissipation_for_restitution(e, equal_spheres(m, diameter), speed);
   } else {
-    m.normal_dissipation_s = non_negative(in.normal_dissipation_s(), join(path, "normal_dissipation_s"));
+    m.normal_dissipation_s =
+        non_negative(in.normal_dissipation_s(), join(path, "normal_dissipation_s"));
   }
   return m;
 }
 
 // `filled` is the material with its defaults, `given` as the scene wrote it.
-std::string dissipation_derivation(const v1::Material& filled, const v1::Material& given, const Material& m,
-                                   const std::string& path, double reference_diameter_m) {
-  const std::string head = path + " '" + m.name + "': A_n = " + brief(m.normal_dissipation_s) + " s";
+std::string dissipation_derivation(const v1::Material& filled, const v1::Material& given,
+                                   const Material& m, const std::string& path,
+                                   double reference_diameter_m) {
+  const std::string head =
+      path + " '" + m.name + "': A_n = " + brief(m.normal_dissipation_s) + " s";
   if (filled.has_restitution()) {
     const v1::RestitutionTarget& target = filled.restitution();
     const CollisionPartners pair = equal_spheres(m, target.reference_diameter_m());
     char check[32];
-    std::snprintf(check, sizeof check, "%.6f",
-                  restitution_coefficient(m.normal_dissipation_s, pair, target.impact_speed_m_per_s()));
+    std::snprintf(
+        check, sizeof check, "%.6f",
+        restitution_coefficient(m.normal_dissipation_s, pair, target.impact_speed_m_per_s()));
     return head + ", solved for restitution " + format_number(target.coefficient()) + " at " +
            format_number(target.impact_speed_m_per_s()) +
            " m/s between two spheres of d = " + brief(target.reference_diameter_m() * 1e6) +
-           " um (E*_0 = " + brief(pair.effective_modulus_pa) + " Pa, m* = " + brief(pair.effective_mass_kg) +
+           " um (E*_0 = " + brief(pair.effective_modulus_pa) +
+           " Pa, m* = " + brief(pair.effective_mass_kg) +
            " kg); restitution_coefficient(A_n) = " + check;
   }
   const bool defaulted = given.dissipation_case() == v1::Material::DISSIPATION_NOT_SET;
-  const double e = restitution_coefficient(m.normal_dissipation_s, equal_spheres(m, reference_diameter_m),
-                                           paper_impact_speed_m_per_s);
-  return head + (defaulted ? " (Table 1 default)" : " (given)") + "; it gives restitution " + brief(e) +
-         " at " + format_number(paper_impact_speed_m_per_s) +
+  const double e = restitution_coefficient(
+      m.normal_dissipation_s, equal_spheres(m, reference_diameter_m), paper_impact_speed_m_per_s);
+  return head + (defaulted ? " (Table 1 default)" : " (given)") + "; it gives restitution " +
+         brief(e) + " at " + format_number(paper_impact_speed_m_per_s) +
          " m/s between two spheres of d = " + brief(reference_diameter_m * 1e6) + " um";
 }
 
@@ -227,8 +241,8 @@ void require_inside(const Vector3& point, const Domain& domain, const std::strin
 }
 
 // A region inside the domain, at least `min_extent_m` long on every axis.
-Box convert_region(const v1::Box& in, const std::string& path, const Domain& domain, double min_extent_m,
-                   const std::string& extent_reason) {
+Box convert_region(const v1::Box& in, const std::string& path, const Domain& domain,
+                   double min_extent_m, const std::string& extent_reason) {
   Box box{to_vector(in.lower_m()), to_vector(in.upper_m())};
   require_inside(box.lower_m, domain, join(path, "lower_m"));
   require_inside(box.upper_m, domain, join(path, "upper_m"));
@@ -236,8 +250,9 @@ Box convert_region(const v1::Box& in, const std::string& path, const Domain& dom
     const double extent = box.upper_m[a] - box.lower_m[a];
     if (!(extent >= min_extent_m)) {
       reject(join(path, "upper_m." + std::string(axis_names[a])),
-             "must exceed lower_m." + std::string(axis_names[a]) + " by at least " + extent_reason + " (" +
-                 format_number(min_extent_m) + " m), got an extent of " + format_number(extent) + " m");
+             "must exceed lower_m." + std::string(axis_names[a]) + " by at least " + extent_reason +
+                 " (" + format_number(min_extent_m) + " m), got an extent of " +
+                 format_number(extent) + " m");
     }
   }
   return box;
@@ -267,7 +282,8 @@ class Resolver {
     convert_time(c);
     out.output.snapshot_interval_s =
         positive(scene_.output().snapshot_interval_s(), "output.snapshot_interval_s");
-    out.output.series_interval_s = positive(scene_.output().series_interval_s(), "output.series_interval_s");
+    out.output.series_interval_s =
+        positive(scene_.output().series_interval_s(), "output.series_interval_s");
     describe_time_step(c, out.derivations);
     return out;
   }
@@ -292,8 +308,8 @@ class Resolver {
       p.name = in.name();
       p.material = materials_.find(in.material(), join(path, "material"));
       p.diameter_min_m = positive(in.diameter_min_m(), join(path, "diameter_min_m"));
-      p.diameter_max_m =
-          at_least(in.diameter_max_m(), join(path, "diameter_max_m"), p.diameter_min_m, "diameter_min_m");
+      p.diameter_max_m = at_least(in.diameter_max_m(), join(path, "diameter_max_m"),
+                                  p.diameter_min_m, "diameter_min_m");
       p.temperature_k = positive(in.temperature_k(), join(path, "temperature_k"));
       largest_diameter_m_ = std::max(largest_diameter_m_, p.diameter_max_m);
       c.populations.push_back(p);
@@ -305,41 +321,32 @@ class Resolver {
       const v1::Material& given = i < static_cast<std::size_t>(given_.materials_size())
                                       ? given_.materials(static_cast<int>(i))
                                       : v1::Material::default_instance();
-      derivations.push_back(dissipation_derivation(scene_.materials(static_cast<int>(i)), given,
-                                                   c.materials[i], indexed("materials", i),
-                                                   internal::reference_diameter_m(scene_, c.materials[i].name)));
+      derivations.push_back(dissipation_derivation(
+          scene_.materials(static_cast<int>(i)), given, c.materials[i], indexed("materials", i),
+          internal::reference_diameter_m(scene_, c.materials[i].name)));
     }
   }
 
   void convert_models(SimulationConfig& c, std::vector<std::string>& derivations) const {
     const v1::Models& in = scene_.models();
     switch (in.tangential()) {
-      case v1::TANGENTIAL_MODEL_NONE:
-        c.models.tangential = TangentialModel::kNone;
-        break;
-      case v1::TANGENTIAL_MODEL_MINDLIN:
-        c.models.tangential = TangentialModel::kMindlin;
-        break;
-      default:
-        reject("models.tangential", "unknown value " + std::to_string(in.tangential()));
+      case v1::TANGENTIAL_MODEL_NONE: c.models.tangential = TangentialModel::kNone; break;
+      case v1::TANGENTIAL_MODEL_MINDLIN: c.models.tangential = TangentialModel::kMindlin; break;
+      default: reject("models.tangential", "unknown value " + std::to_string(in.tangential()));
     }
     switch (in.adhesion()) {
-      case v1::ADHESION_MODEL_NONE:
-        c.models.adhesion = AdhesionModel::kNone;
-        break;
-      case v1::ADHESION_MODEL_JKR:
-        c.models.adhesion = AdhesionModel::kJkr;
-        break;
-      default:
-        reject("models.adhesion", "unknown value " + std::to_string(in.adhesion()));
+      case v1::ADHESION_MODEL_NONE: c.models.adhesion = AdhesionModel::kNone; break;
+      case v1::ADHESION_MODEL_JKR: c.models.adhesion = AdhesionModel::kJkr; break;
+      default: reject("models.adhesion", "unknown value " + std::to_string(in.adhesion()));
     }
     c.models.thermal_softening = in.thermal_softening();
-    c.models.modulus_floor_fraction =
-        within(in.modulus_floor_fraction(), "models.modulus_floor_fraction", {0.0, 1.0, false, true});
+    c.models.modulus_floor_fraction = within(
+        in.modulus_floor_fraction(), "models.modulus_floor_fraction", {0.0, 1.0, false, true});
     if (given_.models().adhesion() == v1::ADHESION_MODEL_UNSPECIFIED) {
-      derivations.push_back(c.models.adhesion == AdhesionModel::kJkr
-                                ? "models.adhesion: JKR, since a material has a positive surface energy"
-                                : "models.adhesion: none, since every surface energy is 0");
+      derivations.push_back(
+          c.models.adhesion == AdhesionModel::kJkr
+              ? "models.adhesion: JKR, since a material has a positive surface energy"
+              : "models.adhesion: none, since every surface energy is 0");
     }
   }
 
@@ -365,10 +372,10 @@ class Resolver {
       const v1::Substrate& in = scene_.substrate();
       PlaneWall substrate;
       substrate.name = "substrate";
-      substrate.point_m =
-          Vector3(c.domain.lower_m.x(), c.domain.lower_m.y(),
-                  within(in.z_m(), "substrate.z_m", {c.domain.lower_m.z(), c.domain.upper_m.z(), true, false},
-                         " (inside the domain)"));
+      substrate.point_m = Vector3(c.domain.lower_m.x(), c.domain.lower_m.y(),
+                                  within(in.z_m(), "substrate.z_m",
+                                         {c.domain.lower_m.z(), c.domain.upper_m.z(), true, false},
+                                         " (inside the domain)"));
       substrate.normal = Vector3::UnitZ();
       substrate.material = materials_.find(in.material(), "substrate.material");
       substrate.temperature_k = positive(in.temperature_k(), "substrate.temperature_k");
@@ -382,8 +389,10 @@ class Resolver {
       if (in.name() == "substrate" && scene_.has_substrate()) {
         reject(join(path, "name"), "'substrate' is the name of the substrate plane");
       }
-      if (in.name() == "blade" && scene_.has_blade()) reject(join(path, "name"), "'blade' is the name of the blade");
-      if (in.name().find('/') != std::string::npos) reject(join(path, "name"), "must not contain '/'");
+      if (in.name() == "blade" && scene_.has_blade())
+        reject(join(path, "name"), "'blade' is the name of the blade");
+      if (in.name().find('/') != std::string::npos)
+        reject(join(path, "name"), "must not contain '/'");
       names.add(in.name(), i);
       PlaneWall wall;
       wall.name = in.name();
@@ -421,13 +430,15 @@ class Resolver {
       const std::string path = indexed("insertions", i);
       switch (in.kind_case()) {
         case v1::Insertion::kRandomBox:
-          c.insertions.emplace_back(convert_random_box(c, in.random_box(), join(path, "random_box")));
+          c.insertions.emplace_back(
+              convert_random_box(c, in.random_box(), join(path, "random_box")));
           break;
         case v1::Insertion::kLattice:
           c.insertions.emplace_back(convert_lattice(c, in.lattice(), join(path, "lattice")));
           break;
         case v1::Insertion::kExplicitList:
-          c.insertions.emplace_back(convert_explicit(c, in.explicit_list(), join(path, "explicit_list")));
+          c.insertions.emplace_back(
+              convert_explicit(c, in.explicit_list(), join(path, "explicit_list")));
           break;
         case v1::Insertion::KIND_NOT_SET:
           reject(path, "set one of random_box, lattice, explicit_list");
@@ -443,8 +454,10 @@ class Resolver {
     double largest_m = 0.0;
     for (int s = 0; s < in.shares_size(); ++s) {
       const std::string share_path = join(path, indexed("shares", s));
-      const int population = populations_.find(in.shares(s).population(), join(share_path, "population"));
-      const double fraction = positive(in.shares(s).volume_fraction(), join(share_path, "volume_fraction"));
+      const int population =
+          populations_.find(in.shares(s).population(), join(share_path, "population"));
+      const double fraction =
+          positive(in.shares(s).volume_fraction(), join(share_path, "volume_fraction"));
       r.shares.push_back({population, fraction});
       total += fraction;
       largest_m = std::max(largest_m, c.populations[population].diameter_max_m);
@@ -471,8 +484,8 @@ class Resolver {
         non_negative(in.velocity_amplitude_m_per_s(), join(path, "velocity_amplitude_m_per_s"));
     l.max_count = at_least_one(in.max_count(), join(path, "max_count"));
     l.seed = in.seed();
-    l.region =
-        convert_region(in.region(), join(path, "region"), c.domain, l.spacing_m, "spacing_m (one site)");
+    l.region = convert_region(in.region(), join(path, "region"), c.domain, l.spacing_m,
+                              "spacing_m (one site)");
     return l;
   }
 
@@ -486,9 +499,10 @@ class Resolver {
       ExplicitParticle out;
       out.population = populations_.find(p.population(), join(particle_path, "population"));
       const Population& population = c.populations[out.population];
-      out.radius_m = within(p.radius_m(), join(particle_path, "radius_m"),
-                            {0.5 * population.diameter_min_m, 0.5 * population.diameter_max_m, true, true},
-                            " (the radii of population '" + population.name + "')");
+      out.radius_m =
+          within(p.radius_m(), join(particle_path, "radius_m"),
+                 {0.5 * population.diameter_min_m, 0.5 * population.diameter_max_m, true, true},
+                 " (the radii of population '" + population.name + "')");
       out.position_m = to_vector(p.position_m());
       require_inside(out.position_m, c.domain, join(particle_path, "position_m"));
       out.velocity_m_per_s = to_vector(p.velocity_m_per_s());
@@ -509,7 +523,8 @@ class Resolver {
     const v1::Guards& g = scene_.guards();
     c.guards.max_overlap_ratio = positive(g.max_overlap_ratio(), "guards.max_overlap_ratio");
     c.guards.max_speed_m_per_s = positive(g.max_speed_m_per_s(), "guards.max_speed_m_per_s");
-    c.guards.check_interval_steps = at_least_one(g.check_interval_steps(), "guards.check_interval_steps");
+    c.guards.check_interval_steps =
+        at_least_one(g.check_interval_steps(), "guards.check_interval_steps");
   }
 
   static void describe_time_step(const SimulationConfig& c, std::vector<std::string>& derivations) {
@@ -518,11 +533,13 @@ class Resolver {
         c.time_step.fraction * std::min(estimate.rayleigh_time_s, estimate.hertz_contact_time_s);
     const std::string basis = brief(c.time_step.fraction) + " x min(Rayleigh time " +
                               brief(estimate.rayleigh_time_s) + " s, Hertz contact time " +
-                              brief(estimate.hertz_contact_time_s) + " s of " + estimate.limiting_contact +
-                              " at " + brief(c.time_step.max_expected_speed_m_per_s) + " m/s)";
+                              brief(estimate.hertz_contact_time_s) + " s of " +
+                              estimate.limiting_contact + " at " +
+                              brief(c.time_step.max_expected_speed_m_per_s) + " m/s)";
     if (c.time_step.fixed_dt_s > 0.0) {
       derivations.push_back("time step: fixed dt = " + brief(c.time_step.fixed_dt_s) +
-                            " s; the estimate would be " + basis + " = " + brief(estimated_s) + " s");
+                            " s; the estimate would be " + basis + " = " + brief(estimated_s) +
+                            " s");
     } else {
       derivations.push_back("time step: dt = " + basis + " = " + brief(estimate.dt_s) + " s");
     }

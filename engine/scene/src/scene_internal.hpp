@@ -37,7 +37,8 @@ std::string format_field_path(const std::vector<PathStep>& steps, std::size_t co
 
 // Parses JSON into `message` strictly; on failure throws ConfigError whose field path is
 // `prefix` joined with the path the parser reported.
-void parse_json_into(std::string_view json, google::protobuf::Message& message, std::string_view prefix);
+void parse_json_into(std::string_view json, google::protobuf::Message& message,
+                     std::string_view prefix);
 
 // The shortest text that reads back as the same double: "0.5", "1e-07".
 std::string format_number(double value);

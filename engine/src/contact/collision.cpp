@@ -39,16 +39,20 @@ double scaled_restitution(double beta) {
 
 }  // namespace
 
-double scaled_dissipation(double dissipation_s, const CollisionPartners& p, double impact_speed_m_per_s) {
+double scaled_dissipation(double dissipation_s, const CollisionPartners& p,
+                          double impact_speed_m_per_s) {
   const double rho = contact::hertz_elastic_constant(p.effective_modulus_pa, p.effective_radius_m);
-  return dissipation_s * std::pow(rho / p.effective_mass_kg, 0.4) * std::pow(impact_speed_m_per_s, 0.2);
+  return dissipation_s * std::pow(rho / p.effective_mass_kg, 0.4) *
+         std::pow(impact_speed_m_per_s, 0.2);
 }
 
-double restitution_coefficient(double dissipation_s, const CollisionPartners& p, double impact_speed_m_per_s) {
+double restitution_coefficient(double dissipation_s, const CollisionPartners& p,
+                               double impact_speed_m_per_s) {
   return scaled_restitution(scaled_dissipation(dissipation_s, p, impact_speed_m_per_s));
 }
 
-double dissipation_for_restitution(double restitution, const CollisionPartners& p, double impact_speed_m_per_s) {
+double dissipation_for_restitution(double restitution, const CollisionPartners& p,
+                                   double impact_speed_m_per_s) {
   if (!(restitution > 0.0 && restitution < 1.0)) {
     throw std::invalid_argument("restitution must lie in (0, 1)");
   }
@@ -65,10 +69,10 @@ double dissipation_for_restitution(double restitution, const CollisionPartners& 
 double hertz_contact_time_s(const CollisionPartners& p, double impact_speed_m_per_s) {
   const double m = p.effective_mass_kg;
   const double e = p.effective_modulus_pa;
-  // In units of (m*/rho)^{2/5} v^{-1/5} the collision lasts 2 x_max int_0^1 (1 - s^{5/2})^{-1/2} ds,
-  // x_max = (5/4)^{2/5}; the integral is (2/5) B(2/5, 1/2).
-  const double scaled_duration = 2.0 * std::pow(1.25, 0.4) * 0.4 * std::tgamma(0.4) * std::tgamma(0.5) /
-                                 std::tgamma(0.9);
+  // In units of (m*/rho)^{2/5} v^{-1/5} the collision lasts 2 x_max int_0^1 (1 - s^{5/2})^{-1/2}
+  // ds, x_max = (5/4)^{2/5}; the integral is (2/5) B(2/5, 1/2).
+  const double scaled_duration =
+      2.0 * std::pow(1.25, 0.4) * 0.4 * std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);
   const double rho = contact::hertz_elastic_constant(e, p.effective_radius_m);
   return scaled_duration * std::pow(m / rho, 0.4) * std::pow(impact_speed_m_per_s, -0.2);
 }

@@ -19,11 +19,11 @@
 namespace powderdem::contact {
 
 struct ContactGeometry {
-  Vector3 normal;                      // unit vector from a to b
-  double overlap_m;                    // r_a + r_b - distance; negative while apart
-  Vector3 relative_velocity_m_per_s;   // b minus a, at the contact point
-  double effective_radius_m;           // R*
-  double mean_temperature_k;           // (T_a + T_b)/2
+  Vector3 normal;                     // unit vector from a to b
+  double overlap_m;                   // r_a + r_b - distance; negative while apart
+  Vector3 relative_velocity_m_per_s;  // b minus a, at the contact point
+  double effective_radius_m;          // R*
+  double mean_temperature_k;          // (T_a + T_b)/2
 };
 
 // Per-contact history, kept by the contact lists and re-mapped when they are rebuilt.
@@ -57,8 +57,8 @@ struct ContactLaw {
                        ContactHistory& history, ContactResult& out) {
     double modulus = p.youngs_modulus_pa;
     if constexpr (kSoftening) {
-      modulus *= softening_factor(g.mean_temperature_k, p.melting_temperature_k, p.transition_width_k,
-                                  s.modulus_floor_fraction);
+      modulus *= softening_factor(g.mean_temperature_k, p.melting_temperature_k,
+                                  p.transition_width_k, s.modulus_floor_fraction);
     }
     const double r = g.effective_radius_m;
     const double overlap_rate = -g.relative_velocity_m_per_s.dot(g.normal);
@@ -101,10 +101,11 @@ struct ContactLaw {
       const Vector3 tangential_velocity =
           g.relative_velocity_m_per_s - (g.relative_velocity_m_per_s.dot(g.normal)) * g.normal;
       const double shear_modulus = p.shear_to_youngs_ratio * modulus;
-      out.force_on_b_n += mindlin_tangential_force(
-          history.spring_n, g.normal, tangential_velocity, mindlin_stiffness(shear_modulus, contact_radius),
-          2.0 * p.dissipation_s * modulus * contact_radius, p.friction_coefficient * std::abs(normal_force),
-          s.dt_s);
+      out.force_on_b_n +=
+          mindlin_tangential_force(history.spring_n, g.normal, tangential_velocity,
+                                   mindlin_stiffness(shear_modulus, contact_radius),
+                                   2.0 * p.dissipation_s * modulus * contact_radius,
+                                   p.friction_coefficient * std::abs(normal_force), s.dt_s);
     }
     return true;
   }

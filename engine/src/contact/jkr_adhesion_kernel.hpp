@@ -27,7 +27,8 @@ inline double jkr_contact_radius(double overlap_m, double effective_radius_m, do
   const double r = effective_radius_m;
   double x = guess_m > 0.0 ? std::sqrt(guess_m) : 0.0;
   // f's minimum is at x^3 = c R*/4; keep clear of its zero slope.
-  if (!(x * x * x > 0.2525 * c * r)) x = std::sqrt(std::sqrt(r * std::abs(overlap_m))) + std::cbrt(c * r);
+  if (!(x * x * x > 0.2525 * c * r))
+    x = std::sqrt(std::sqrt(r * std::abs(overlap_m))) + std::cbrt(c * r);
   for (int iteration = 0; iteration < 50; ++iteration) {
     const double x3 = x * x * x;
     const double step = (x3 * x / r - c * x - overlap_m) / (4.0 * x3 / r - c);
@@ -57,7 +58,8 @@ inline double jkr_elastic_force(double contact_radius_m, double effective_radius
 inline double jkr_break_separation(double effective_radius_m, double surface_energy_j_per_m2,
                                    double effective_modulus_pa) {
   const double r = effective_radius_m;
-  const double a0 = std::cbrt(9.0 * units::pi * surface_energy_j_per_m2 * r * r / effective_modulus_pa);
+  const double a0 =
+      std::cbrt(9.0 * units::pi * surface_energy_j_per_m2 * r * r / effective_modulus_pa);
   return a0 * a0 / (2.0 * std::cbrt(6.0) * r);
 }
 

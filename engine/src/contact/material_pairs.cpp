@@ -13,11 +13,11 @@ MaterialPairTable::MaterialPairTable(const std::vector<Material>& materials)
       const Material& i = materials[static_cast<std::size_t>(a)];
       const Material& j = materials[static_cast<std::size_t>(b)];
       PairParameters& p = table_[static_cast<std::size_t>(a * count_ + b)];
-      p.youngs_modulus_pa =
-          effective_youngs_modulus(i.youngs_modulus_pa, i.poisson_ratio, j.youngs_modulus_pa, j.poisson_ratio);
-      p.shear_to_youngs_ratio =
-          effective_shear_modulus(i.youngs_modulus_pa, i.poisson_ratio, j.youngs_modulus_pa, j.poisson_ratio) /
-          p.youngs_modulus_pa;
+      p.youngs_modulus_pa = effective_youngs_modulus(i.youngs_modulus_pa, i.poisson_ratio,
+                                                     j.youngs_modulus_pa, j.poisson_ratio);
+      p.shear_to_youngs_ratio = effective_shear_modulus(i.youngs_modulus_pa, i.poisson_ratio,
+                                                        j.youngs_modulus_pa, j.poisson_ratio) /
+                                p.youngs_modulus_pa;
       p.friction_coefficient = 0.5 * (i.friction_coefficient + j.friction_coefficient);
       p.dissipation_s = 0.5 * (i.normal_dissipation_s + j.normal_dissipation_s);
       p.surface_energy_j_per_m2 = std::sqrt(i.surface_energy_j_per_m2 * j.surface_energy_j_per_m2);

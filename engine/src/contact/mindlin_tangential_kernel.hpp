@@ -13,8 +13,8 @@ inline double mindlin_stiffness(double effective_shear_modulus_pa, double contac
 // F_t = -min[mu |F_n|, |int k_t ds + A_t sqrt(R* xi) v_t|] e_t, A_t = 2 A_n E*_T   (paper, Eq. Ft)
 //
 // `spring_n` is the contact's history: the elastic part, integrated incrementally and kept in the
-// current tangent plane. Returns the tangential force on body b (v_t is b's velocity relative to a).
-// On slip the spring is rescaled to the Coulomb limit, so it cannot store more than mu |F_n|.
+// current tangent plane. Returns the tangential force on body b (v_t is b's velocity relative to
+// a). On slip the spring is rescaled to the Coulomb limit, so it cannot store more than mu |F_n|.
 inline Vector3 mindlin_tangential_force(Vector3& spring_n, const Vector3& normal,
                                         const Vector3& tangential_velocity_m_per_s,
                                         double stiffness_n_per_m, double damping_n_s_per_m,

@@ -22,7 +22,8 @@ class PeriodicBox {
   Vector3 image_shift(const Vector3& separation) const {
     Vector3 shift = Vector3::Zero();
     for (int axis = 0; axis < 2; ++axis) {
-      if (periodic_[axis]) shift[axis] = -length_[axis] * std::round(separation[axis] / length_[axis]);
+      if (periodic_[axis])
+        shift[axis] = -length_[axis] * std::round(separation[axis] / length_[axis]);
     }
     return shift;
   }

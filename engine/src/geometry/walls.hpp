@@ -37,7 +37,8 @@ inline WallProximity blade_proximity(const BladeShape& blade, const Vector3& cen
   if (distance > 0.0) return {outward / distance, distance};
   // The centre is inside the blade: leave through the nearest face.
   const double depths[4] = {centre.x() - x0, x1 - centre.x(), centre.z() - z0, z1 - centre.z()};
-  const Vector3 faces[4] = {-Vector3::UnitX(), Vector3::UnitX(), -Vector3::UnitZ(), Vector3::UnitZ()};
+  const Vector3 faces[4] = {-Vector3::UnitX(), Vector3::UnitX(), -Vector3::UnitZ(),
+                            Vector3::UnitZ()};
   const int nearest = static_cast<int>(std::min_element(depths, depths + 4) - depths);
   return {faces[nearest], -depths[nearest]};
 }

@@ -21,7 +21,8 @@ double estimated_particle_count(const SimulationConfig& config) {
     } else if (const auto* lattice = std::get_if<LatticeInsertion>(&insertion)) {
       double sites = 1.0;
       for (int axis = 0; axis < 3; ++axis) {
-        sites *= std::floor((lattice->region.upper_m[axis] - lattice->region.lower_m[axis]) / lattice->spacing_m);
+        sites *= std::floor((lattice->region.upper_m[axis] - lattice->region.lower_m[axis]) /
+                            lattice->spacing_m);
       }
       count += std::min(sites, static_cast<double>(lattice->max_count));
     } else {

@@ -47,7 +47,8 @@ class OccupancyGrid {
           for (int j : cells_[flat(other)]) {
             const Vector3 separation = placed_[j].position_m - centre;
             const double reach = radius + placed_[j].radius_m;
-            if ((separation + box_.image_shift(separation)).squaredNorm() < reach * reach) return true;
+            if ((separation + box_.image_shift(separation)).squaredNorm() < reach * reach)
+              return true;
           }
         }
       }
@@ -59,8 +60,9 @@ class OccupancyGrid {
   std::array<int, 3> cell_of(const Vector3& x) const {
     std::array<int, 3> cell{};
     for (int axis = 0; axis < 3; ++axis) {
-      cell[axis] = std::clamp(static_cast<int>(std::floor((x[axis] - box_.lower()[axis]) / width_[axis])), 0,
-                              dims_[axis] - 1);
+      cell[axis] =
+          std::clamp(static_cast<int>(std::floor((x[axis] - box_.lower()[axis]) / width_[axis])), 0,
+                     dims_[axis] - 1);
     }
     return cell;
   }
@@ -80,7 +82,8 @@ class OccupancyGrid {
 Box centre_region(const Box& region, double radius, const PeriodicBox& box) {
   Box inner = region;
   for (int axis = 0; axis < 3; ++axis) {
-    const bool spans = box.periodic(axis) && region.upper_m[axis] - region.lower_m[axis] >= box.length()[axis];
+    const bool spans =
+        box.periodic(axis) && region.upper_m[axis] - region.lower_m[axis] >= box.length()[axis];
     if (!spans) {
       inner.lower_m[axis] += radius;
       inner.upper_m[axis] -= radius;
@@ -89,7 +92,8 @@ Box centre_region(const Box& region, double radius, const PeriodicBox& box) {
   return inner;
 }
 
-InsertionReport::Entry insert_random_box(const SimulationConfig& config, const RandomBoxInsertion& spec,
+InsertionReport::Entry insert_random_box(const SimulationConfig& config,
+                                         const RandomBoxInsertion& spec,
                                          std::vector<NewParticle>& placed) {
   const PeriodicBox box(config.domain);
   double largest = 0.0;
@@ -113,17 +117,19 @@ InsertionReport::Entry insert_random_box(const SimulationConfig& config, const R
       }
     }
     const Population& population = config.populations[spec.shares[share].population];
-    const double radius = 0.5 * random.uniform(population.diameter_min_m, population.diameter_max_m);
+    const double radius =
+        0.5 * random.uniform(population.diameter_min_m, population.diameter_max_m);
     const Box inner = centre_region(spec.region, radius, box);
     // Several tries at one size, so that a crowded region does not bias the size distribution.
     bool done = false;
     for (int trial = 0; trial < 64 && attempts < spec.max_attempts && !done; ++trial, ++attempts) {
       Vector3 centre;
-      for (int axis = 0; axis < 3; ++axis) centre[axis] = random.uniform(inner.lower_m[axis], inner.upper_m[axis]);
+      for (int axis = 0; axis < 3; ++axis)
+        centre[axis] = random.uniform(inner.lower_m[axis], inner.upper_m[axis]);
       box.wrap(centre);
       if (grid.overlaps(centre, radius)) continue;
-      placed.push_back({spec.shares[share].population, centre, Vector3::Zero(), Vector3::Zero(), radius,
-                        population.temperature_k});
+      placed.push_back({spec.shares[share].population, centre, Vector3::Zero(), Vector3::Zero(),
+                        radius, population.temperature_k});
       grid.add(static_cast<int>(placed.size()) - 1);
       volume[share] += sphere_volume(radius);
       total += sphere_volume(radius);
@@ -135,7 +141,8 @@ InsertionReport::Entry insert_random_box(const SimulationConfig& config, const R
   if (total >= spec.target_volume_m3) {
     outcome << "target volume reached";
   } else {
-    outcome << "stopped after " << attempts << " attempts with " << total / spec.target_volume_m3 * 100.0
+    outcome << "stopped after " << attempts << " attempts with "
+            << total / spec.target_volume_m3 * 100.0
             << "% of the target volume: the region is too full for random insertion (enlarge it)";
   }
   return {"random_box", count, total, outcome.str()};
@@ -147,7 +154,8 @@ InsertionReport::Entry insert_lattice(const SimulationConfig& config, const Latt
   Random random(spec.seed);
   std::array<int, 3> sites{};
   for (int axis = 0; axis < 3; ++axis) {
-    sites[axis] = static_cast<int>(std::floor((spec.region.upper_m[axis] - spec.region.lower_m[axis]) / spec.spacing_m));
+    sites[axis] = static_cast<int>(
+        std::floor((spec.region.upper_m[axis] - spec.region.lower_m[axis]) / spec.spacing_m));
   }
   std::int64_t count = 0;
   double total = 0.0;
@@ -158,7 +166,8 @@ InsertionReport::Entry insert_lattice(const SimulationConfig& config, const Latt
         p.population = spec.population;
         p.radius_m = 0.5 * random.uniform(population.diameter_min_m, population.diameter_max_m);
         p.temperature_k = population.temperature_k;
-        const Vector3 site = spec.region.lower_m + spec.spacing_m * Vector3(i + 0.5, j + 0.5, k + 0.5);
+        const Vector3 site =
+            spec.region.lower_m + spec.spacing_m * Vector3(i + 0.5, j + 0.5, k + 0.5);
         for (int axis = 0; axis < 3; ++axis) {
           p.position_m[axis] = site[axis] + random.uniform(-spec.jitter_m, spec.jitter_m);
           p.velocity_m_per_s[axis] =
@@ -174,14 +183,16 @@ InsertionReport::Entry insert_lattice(const SimulationConfig& config, const Latt
   return {"lattice", count, total, capped ? "reached max_count" : "filled every lattice site"};
 }
 
-InsertionReport::Entry insert_explicit(const ExplicitInsertion& spec, std::vector<NewParticle>& placed) {
+InsertionReport::Entry insert_explicit(const ExplicitInsertion& spec,
+                                       std::vector<NewParticle>& placed) {
   double total = 0.0;
   for (const ExplicitParticle& e : spec.particles) {
-    placed.push_back({e.population, e.position_m, e.velocity_m_per_s, e.angular_velocity_rad_per_s, e.radius_m,
-                      e.temperature_k});
+    placed.push_back({e.population, e.position_m, e.velocity_m_per_s, e.angular_velocity_rad_per_s,
+                      e.radius_m, e.temperature_k});
     total += sphere_volume(e.radius_m);
   }
-  return {"explicit", static_cast<std::int64_t>(spec.particles.size()), total, "placed every listed particle"};
+  return {"explicit", static_cast<std::int64_t>(spec.particles.size()), total,
+          "placed every listed particle"};
 }
 
 }  // namespace
@@ -192,9 +203,12 @@ std::vector<NewParticle> insert_particles(const SimulationConfig& config, Insert
     report.entries.push_back(std::visit(
         [&](const auto& spec) {
           using Spec = std::decay_t<decltype(spec)>;
-          if constexpr (std::is_same_v<Spec, RandomBoxInsertion>) return insert_random_box(config, spec, placed);
-          if constexpr (std::is_same_v<Spec, LatticeInsertion>) return insert_lattice(config, spec, placed);
-          if constexpr (std::is_same_v<Spec, ExplicitInsertion>) return insert_explicit(spec, placed);
+          if constexpr (std::is_same_v<Spec, RandomBoxInsertion>)
+            return insert_random_box(config, spec, placed);
+          if constexpr (std::is_same_v<Spec, LatticeInsertion>)
+            return insert_lattice(config, spec, placed);
+          if constexpr (std::is_same_v<Spec, ExplicitInsertion>)
+            return insert_explicit(spec, placed);
         },
         insertion));
   }

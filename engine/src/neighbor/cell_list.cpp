@@ -66,7 +66,8 @@ void CellList::find_pairs(const PairQuery& q, SpherePairs& out) {
           }
         }
         std::sort(neighbours.begin(), neighbours.begin() + count);
-        count = static_cast<int>(std::unique(neighbours.begin(), neighbours.begin() + count) - neighbours.begin());
+        count = static_cast<int>(std::unique(neighbours.begin(), neighbours.begin() + count) -
+                                 neighbours.begin());
 
         for (int s = cell_start_[here]; s < cell_start_[here + 1]; ++s) {
           const int i = sorted_[s];

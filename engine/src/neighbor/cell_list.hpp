@@ -19,13 +19,15 @@ class CellList {
 
  private:
   std::array<int, 3> cell_of(const Vector3& position) const;
-  int flat(const std::array<int, 3>& cell) const { return (cell[2] * dims_[1] + cell[1]) * dims_[0] + cell[0]; }
+  int flat(const std::array<int, 3>& cell) const {
+    return (cell[2] * dims_[1] + cell[1]) * dims_[0] + cell[0];
+  }
 
   std::array<int, 3> dims_{1, 1, 1};
   Vector3 lower_ = Vector3::Zero();
   Vector3 width_ = Vector3::Ones();
-  std::vector<std::int32_t> cell_start_;    // CSR offsets into sorted_
-  std::vector<std::int32_t> sorted_;        // sphere indices grouped by cell
+  std::vector<std::int32_t> cell_start_;  // CSR offsets into sorted_
+  std::vector<std::int32_t> sorted_;      // sphere indices grouped by cell
   std::vector<std::int32_t> sphere_cell_;
 };
 

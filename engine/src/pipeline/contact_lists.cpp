@@ -14,11 +14,13 @@ class HistoryCarry {
     for (std::size_t k = 0; k < keys.size(); ++k) {
       if (history[k].in_contact) entries_.push_back({keys[k], history[k]});
     }
-    std::sort(entries_.begin(), entries_.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::sort(entries_.begin(), entries_.end(),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
   }
   ContactHistory find(const ContactKey& key) const {
-    const auto it = std::lower_bound(entries_.begin(), entries_.end(), key,
-                                     [](const auto& entry, const ContactKey& k) { return entry.first < k; });
+    const auto it =
+        std::lower_bound(entries_.begin(), entries_.end(), key,
+                         [](const auto& entry, const ContactKey& k) { return entry.first < k; });
     return it != entries_.end() && it->first == key ? it->second : ContactHistory{};
   }
 
@@ -38,7 +40,8 @@ bool Simulation::Impl::needs_rebuild() const {
   if (lists_stale) return true;
   double moved_squared = 0.0;
   for (Eigen::Index s = 0; s < spheres.size(); ++s) {
-    moved_squared = std::max(moved_squared, (spheres.position_m.col(s) - reference_position_m.col(s)).squaredNorm());
+    moved_squared = std::max(
+        moved_squared, (spheres.position_m.col(s) - reference_position_m.col(s)).squaredNorm());
   }
   const double moved = std::sqrt(moved_squared);
   const double blade_moved = std::abs(blade_x_m - reference_blade_x_m);
@@ -53,7 +56,8 @@ ContactKey Simulation::Impl::sphere_pair_key(int a, int b) const {
 
 std::uint64_t Simulation::Impl::sphere_key(int s) const {
   const int owner = spheres.owner[s];
-  return (static_cast<std::uint64_t>(bodies.id[owner]) << 16) | static_cast<std::uint64_t>(s - bodies.first_sphere[owner]);
+  return (static_cast<std::uint64_t>(bodies.id[owner]) << 16) |
+         static_cast<std::uint64_t>(s - bodies.first_sphere[owner]);
 }
 
 void Simulation::Impl::rebuild_contacts() {
@@ -65,7 +69,8 @@ void Simulation::Impl::rebuild_contacts() {
     box.wrap(bodies.position_m.col(i));
   }
   gather();
-  const neighbor::PairQuery query{spheres.position_m, spheres.radius_m, spheres.owner, box, skin_m + adhesion_reach_m};
+  const neighbor::PairQuery query{spheres.position_m, spheres.radius_m, spheres.owner, box,
+                                  skin_m + adhesion_reach_m};
   cells.find_pairs(query, pairs);
   if (bodies.size() >= kSortFromBodies && rebuilds % kSortEveryRebuilds == 0) {
     std::vector<std::int32_t> order;

@@ -28,7 +28,8 @@ void Simulation::Impl::derive_parameters() {
   settings.dt_s = time_step.dt_s;
   settings.modulus_floor_fraction = config.models.modulus_floor_fraction;
   double largest_diameter = 0.0;
-  for (const Population& p : config.populations) largest_diameter = std::max(largest_diameter, p.diameter_max_m);
+  for (const Population& p : config.populations)
+    largest_diameter = std::max(largest_diameter, p.diameter_max_m);
   skin_m = config.skin_m > 0.0 ? config.skin_m : 0.1 * largest_diameter;
   adhesion_reach_m = 0.0;
   if (config.models.adhesion == AdhesionModel::kJkr) {
@@ -37,9 +38,12 @@ void Simulation::Impl::derive_parameters() {
       for (int b = 0; b < pair_table.material_count(); ++b) {
         const auto& p = pair_table(a, b);
         if (p.surface_energy_j_per_m2 <= 0.0) continue;
-        const double softest = p.youngs_modulus_pa * (config.models.thermal_softening ? settings.modulus_floor_fraction : 1.0);
-        adhesion_reach_m = std::max(adhesion_reach_m, contact::jkr_break_separation(0.5 * largest_diameter,
-                                                                                    p.surface_energy_j_per_m2, softest));
+        const double softest =
+            p.youngs_modulus_pa *
+            (config.models.thermal_softening ? settings.modulus_floor_fraction : 1.0);
+        adhesion_reach_m = std::max(
+            adhesion_reach_m, contact::jkr_break_separation(0.5 * largest_diameter,
+                                                            p.surface_energy_j_per_m2, softest));
       }
     }
   }
@@ -57,7 +61,8 @@ void Simulation::Impl::add_bodies(const std::vector<NewParticle>& particles) {
     const NewParticle& p = particles[i];
     const int material = config.populations[p.population].material;
     const double r = p.radius_m;
-    const double mass = config.materials[material].density_kg_per_m3 * 4.0 / 3.0 * units::pi * r * r * r;
+    const double mass =
+        config.materials[material].density_kg_per_m3 * 4.0 / 3.0 * units::pi * r * r * r;
     bodies.id[i] = next_id++;
     bodies.population[i] = p.population;
     bodies.position_m.col(i) = p.position_m;
@@ -106,7 +111,8 @@ Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 void Simulation::step(std::int64_t steps) {
-  if (!impl_->failure.empty()) throw SimulationFailure(impl_->failure, impl_->failure_body, impl_->time_s);
+  if (!impl_->failure.empty())
+    throw SimulationFailure(impl_->failure, impl_->failure_body, impl_->time_s);
   for (std::int64_t k = 0; k < steps; ++k) impl_->advance();
 }
 
@@ -116,7 +122,9 @@ std::int64_t Simulation::step_index() const { return impl_->step; }
 double Simulation::dt_s() const { return impl_->settings.dt_s; }
 Phase Simulation::phase() const { return impl_->phase(); }
 double Simulation::blade_front_x_m() const { return impl_->blade_x_m; }
-bool Simulation::finished() const { return impl_->time_s >= impl_->config.end_time_s - 0.5 * impl_->settings.dt_s; }
+bool Simulation::finished() const {
+  return impl_->time_s >= impl_->config.end_time_s - 0.5 * impl_->settings.dt_s;
+}
 const TimeStepEstimate& Simulation::time_step() const { return impl_->time_step; }
 const BodyArrays& Simulation::bodies() const { return impl_->bodies; }
 const SphereArrays& Simulation::spheres() const { return impl_->spheres; }
@@ -130,8 +138,10 @@ Diagnostics Simulation::diagnostics() const {
   d.phase = s.phase();
   d.body_count = s.bodies.size();
   for (Eigen::Index i = 0; i < s.bodies.size(); ++i) {
-    d.kinetic_energy_j += 0.5 * s.bodies.mass_kg[i] * s.bodies.velocity_m_per_s.col(i).squaredNorm() +
-                          0.5 * s.bodies.moment_of_inertia_kg_m2[i] * s.bodies.angular_velocity_rad_per_s.col(i).squaredNorm();
+    d.kinetic_energy_j +=
+        0.5 * s.bodies.mass_kg[i] * s.bodies.velocity_m_per_s.col(i).squaredNorm() +
+        0.5 * s.bodies.moment_of_inertia_kg_m2[i] *
+            s.bodies.angular_velocity_rad_per_s.col(i).squaredNorm();
     d.max_speed_m_per_s = std::max(d.max_speed_m_per_s, s.bodies.velocity_m_per_s.col(i).norm());
   }
   d.mean_temperature_k = s.bodies.size() > 0 ? s.bodies.temperature_k.mean() : 0.0;
@@ -142,7 +152,8 @@ Diagnostics Simulation::diagnostics() const {
   d.removed_outside = s.removed_outside;
   d.neighbor_rebuilds = s.rebuilds;
   for (std::size_t w = 0; w < s.wall_force_n.size(); ++w) {
-    d.wall_loads.push_back({w < s.config.planes.size() ? s.config.planes[w].name : "blade", s.wall_force_n[w]});
+    d.wall_loads.push_back(
+        {w < s.config.planes.size() ? s.config.planes[w].name : "blade", s.wall_force_n[w]});
   }
   return d;
 }
@@ -153,17 +164,22 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
     return x.lower_m == y.lower_m && x.upper_m == y.upper_m && x.periodic_x == y.periodic_x &&
            x.periodic_y == y.periodic_y && x.removal_x_m == y.removal_x_m;
   };
-  if (!same_box(current.domain, updated.domain)) throw ConfigError("domain", "cannot change during a run");
+  if (!same_box(current.domain, updated.domain))
+    throw ConfigError("domain", "cannot change during a run");
   if (updated.materials.size() != current.materials.size()) {
     throw ConfigError("materials", "materials cannot be added or removed during a run");
   }
-  if (updated.planes.size() != current.planes.size()) throw ConfigError("walls", "walls cannot be added or removed during a run");
+  if (updated.planes.size() != current.planes.size())
+    throw ConfigError("walls", "walls cannot be added or removed during a run");
   for (std::size_t w = 0; w < updated.planes.size(); ++w) {
-    if (updated.planes[w].point_m != current.planes[w].point_m || updated.planes[w].normal != current.planes[w].normal) {
-      throw ConfigError("walls[" + std::to_string(w) + "]", "a wall's position cannot change during a run");
+    if (updated.planes[w].point_m != current.planes[w].point_m ||
+        updated.planes[w].normal != current.planes[w].normal) {
+      throw ConfigError("walls[" + std::to_string(w) + "]",
+                        "a wall's position cannot change during a run");
     }
   }
-  if (updated.blade.has_value() != current.blade.has_value()) throw ConfigError("blade", "the blade cannot be added or removed during a run");
+  if (updated.blade.has_value() != current.blade.has_value())
+    throw ConfigError("blade", "the blade cannot be added or removed during a run");
   if (updated.blade && updated.blade->start_x_m != current.blade->start_x_m) {
     throw ConfigError("blade.start_x_m", "the blade's start position cannot change during a run");
   }
@@ -173,8 +189,10 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
   for (std::size_t p = 0; p < updated.populations.size(); ++p) {
     const Population& a = updated.populations[p];
     const Population& b = current.populations[p];
-    if (a.material != b.material || a.diameter_min_m != b.diameter_min_m || a.diameter_max_m != b.diameter_max_m) {
-      throw ConfigError("populations[" + std::to_string(p) + "]", "a population's size and material cannot change during a run");
+    if (a.material != b.material || a.diameter_min_m != b.diameter_min_m ||
+        a.diameter_max_m != b.diameter_max_m) {
+      throw ConfigError("populations[" + std::to_string(p) + "]",
+                        "a population's size and material cannot change during a run");
     }
   }
   // The lists depend on the skin, the adhesive reach and the blade's shape; a change to anything
@@ -182,7 +200,8 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
   const double skin_before = impl_->skin_m;
   const double reach_before = impl_->adhesion_reach_m;
   auto blade_shape = [](const std::optional<Blade>& b) {
-    return b ? std::array<double, 3>{b->gap_m, b->thickness_m, b->height_m} : std::array<double, 3>{};
+    return b ? std::array<double, 3>{b->gap_m, b->thickness_m, b->height_m}
+             : std::array<double, 3>{};
   };
   const bool blade_reshaped = blade_shape(updated.blade) != blade_shape(current.blade);
   SimulationConfig next = updated;

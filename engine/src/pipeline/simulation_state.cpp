@@ -8,20 +8,22 @@ namespace powderdem {
 namespace {
 
 // A contact list's keys and histories as two flat archive arrays.
-void save_contacts(StateArchive& archive, const std::string& list, const std::vector<ContactKey>& keys,
+void save_contacts(StateArchive& archive, const std::string& list,
+                   const std::vector<ContactKey>& keys,
                    const std::vector<ContactHistory>& history) {
   std::vector<std::int64_t>& identity = archive.integers[list + ".key_state"];
   std::vector<double>& state = archive.reals[list + ".history"];
   for (std::size_t k = 0; k < keys.size(); ++k) {
-    identity.insert(identity.end(), {static_cast<std::int64_t>(keys[k].first), static_cast<std::int64_t>(keys[k].second),
-                                     history[k].in_contact ? 1 : 0});
+    identity.insert(identity.end(),
+                    {static_cast<std::int64_t>(keys[k].first),
+                     static_cast<std::int64_t>(keys[k].second), history[k].in_contact ? 1 : 0});
     const Vector3& spring = history[k].spring_n;
     state.insert(state.end(), {spring.x(), spring.y(), spring.z(), history[k].contact_radius_m});
   }
 }
 
-void load_contacts(const StateArchive& archive, const std::string& list, std::vector<ContactKey>& keys,
-                   std::vector<ContactHistory>& history) {
+void load_contacts(const StateArchive& archive, const std::string& list,
+                   std::vector<ContactKey>& keys, std::vector<ContactHistory>& history) {
   const auto identity = archive.integers.find(list + ".key_state");
   const auto state = archive.reals.find(list + ".history");
   if (identity == archive.integers.end() || state == archive.reals.end() ||
@@ -40,7 +42,6 @@ void load_contacts(const StateArchive& archive, const std::string& list, std::ve
     history[k].contact_radius_m = h[3];
   }
 }
-
 
 // Every archived field, listed once for both directions: `Archive` is Saver (Run = const Impl) or
 // Loader (Run = Impl).
@@ -88,7 +89,7 @@ struct Saver {
   StateArchive& archive;
 
   template <class Dense>
-    requires std::is_base_of_v<Eigen::DenseBase<Dense>, Dense>
+  requires std::is_base_of_v<Eigen::DenseBase<Dense>, Dense>
   void field(const std::string& name, const Dense& values) {
     archive.reals[name].assign(values.data(), values.data() + values.size());
   }
@@ -124,7 +125,8 @@ struct Loader {
   }
   void field(const std::string& name, Eigen::Matrix3Xd& values) const {
     const auto& v = reals(name);
-    values = Eigen::Map<const Eigen::Matrix3Xd>(v.data(), 3, static_cast<Eigen::Index>(v.size() / 3));
+    values =
+        Eigen::Map<const Eigen::Matrix3Xd>(v.data(), 3, static_cast<Eigen::Index>(v.size() / 3));
   }
   void field(const std::string& name, Eigen::VectorXd& values) const {
     const auto& v = reals(name);

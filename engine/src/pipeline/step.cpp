@@ -27,13 +27,16 @@ void Simulation::Impl::kick() {
   const double half = 0.5 * settings.dt_s;
   for (Eigen::Index i = 0; i < bodies.size(); ++i) {
     bodies.velocity_m_per_s.col(i) += (half / bodies.mass_kg[i]) * bodies.force_n.col(i);
-    bodies.angular_velocity_rad_per_s.col(i) += (half / bodies.moment_of_inertia_kg_m2[i]) * bodies.torque_n_m.col(i);
+    bodies.angular_velocity_rad_per_s.col(i) +=
+        (half / bodies.moment_of_inertia_kg_m2[i]) * bodies.torque_n_m.col(i);
   }
 }
 
 void Simulation::Impl::drift() {
   bodies.position_m += settings.dt_s * bodies.velocity_m_per_s;
-  if (blade_moving()) blade_x_m = std::min(blade_x_m + config.blade->speed_m_per_s * settings.dt_s, config.blade->stop_x_m);
+  if (blade_moving())
+    blade_x_m =
+        std::min(blade_x_m + config.blade->speed_m_per_s * settings.dt_s, config.blade->stop_x_m);
 }
 
 bool Simulation::Impl::blade_moving() const {
@@ -46,7 +49,8 @@ Vector3 Simulation::Impl::blade_velocity() const {
 
 BladeShape Simulation::Impl::blade_shape() const {
   const Blade& b = *config.blade;
-  const double substrate_z = config.planes.empty() ? config.domain.lower_m.z() : config.planes.front().point_m.z();
+  const double substrate_z =
+      config.planes.empty() ? config.domain.lower_m.z() : config.planes.front().point_m.z();
   return {blade_x_m, b.thickness_m, substrate_z + b.gap_m, b.height_m};
 }
 
@@ -63,7 +67,8 @@ bool Simulation::Impl::escaped(Eigen::Index body, bool& past_end) const {
   past_end = x.x() > config.domain.removal_x_m;
   if (past_end) return true;
   for (int axis = 0; axis < 3; ++axis) {
-    if (!box.periodic(axis) && (x[axis] < config.domain.lower_m[axis] || x[axis] > config.domain.upper_m[axis])) {
+    if (!box.periodic(axis) &&
+        (x[axis] < config.domain.lower_m[axis] || x[axis] > config.domain.upper_m[axis])) {
       return true;
     }
   }
@@ -101,7 +106,8 @@ void Simulation::Impl::reorder_bodies(const std::vector<std::int32_t>& order) {
     }
   }
   std::vector<std::int32_t> material(sphere_order.size());
-  for (std::size_t s = 0; s < sphere_order.size(); ++s) material[s] = spheres.material[sphere_order[s]];
+  for (std::size_t s = 0; s < sphere_order.size(); ++s)
+    material[s] = spheres.material[sphere_order[s]];
   spheres.radius_m = Eigen::VectorXd(spheres.radius_m(sphere_order));
   spheres.owner = std::move(owner);
   spheres.material = std::move(material);
@@ -139,7 +145,8 @@ void Simulation::Impl::check_state() {
     const double speed = bodies.velocity_m_per_s.col(i).norm();
     if (speed > limit) {
       std::ostringstream what;
-      what << "speed " << speed << " m/s exceeds the bound of " << limit << " m/s: energy is blowing up";
+      what << "speed " << speed << " m/s exceeds the bound of " << limit
+           << " m/s: energy is blowing up";
       fail(what.str(), bodies.id[i]);
     }
   }

@@ -30,22 +30,23 @@ TimeStepEstimate estimate_time_step(const SimulationConfig& config) {
     const Material& m = config.materials[p.material];
     const double r = 0.5 * p.diameter_min_m;
     const double shear = m.youngs_modulus_pa / (2.0 * (1.0 + m.poisson_ratio));
-    estimate.rayleigh_time_s = std::min(estimate.rayleigh_time_s, units::pi * r * std::sqrt(m.density_kg_per_m3 / shear) /
-                                                                      (0.1631 * m.poisson_ratio + 0.8766));
+    estimate.rayleigh_time_s =
+        std::min(estimate.rayleigh_time_s, units::pi * r * std::sqrt(m.density_kg_per_m3 / shear) /
+                                               (0.1631 * m.poisson_ratio + 0.8766));
     for (const Population& q : config.populations) {
       const Material& n = config.materials[q.material];
       const double mp = mass_of(p);
       const double mq = mass_of(q);
       consider_contact({mp * mq / (mp + mq), contact::effective_radius(r, 0.5 * q.diameter_min_m),
-                        contact::effective_youngs_modulus(m.youngs_modulus_pa, m.poisson_ratio, n.youngs_modulus_pa,
-                                                          n.poisson_ratio)},
+                        contact::effective_youngs_modulus(m.youngs_modulus_pa, m.poisson_ratio,
+                                                          n.youngs_modulus_pa, n.poisson_ratio)},
                        p.name + " - " + q.name);
     }
     auto consider_wall = [&](int material, const std::string& wall) {
       const Material& w = config.materials[material];
       consider_contact({mass_of(p), r,
-                        contact::effective_youngs_modulus(m.youngs_modulus_pa, m.poisson_ratio, w.youngs_modulus_pa,
-                                                          w.poisson_ratio)},
+                        contact::effective_youngs_modulus(m.youngs_modulus_pa, m.poisson_ratio,
+                                                          w.youngs_modulus_pa, w.poisson_ratio)},
                        p.name + " - " + wall);
     };
     for (const PlaneWall& wall : config.planes) consider_wall(wall.material, wall.name);
@@ -53,7 +54,8 @@ TimeStepEstimate estimate_time_step(const SimulationConfig& config) {
   }
   estimate.dt_s = config.time_step.fixed_dt_s > 0.0
                       ? config.time_step.fixed_dt_s
-                      : config.time_step.fraction * std::min(estimate.rayleigh_time_s, estimate.hertz_contact_time_s);
+                      : config.time_step.fraction *
+                            std::min(estimate.rayleigh_time_s, estimate.hertz_contact_time_s);
   return estimate;
 }
 

@@ -26,7 +26,8 @@ inline ::testing::AssertionResult identical_bodies(const BodyArrays& x, const Bo
       bitwise_equal(x.moment_of_inertia_kg_m2, y.moment_of_inertia_kg_m2) &&
       bitwise_equal(x.temperature_k, y.temperature_k);
   if (same) return ::testing::AssertionSuccess();
-  if (x.position_m.size() != y.position_m.size()) return ::testing::AssertionFailure() << "different body counts";
+  if (x.position_m.size() != y.position_m.size())
+    return ::testing::AssertionFailure() << "different body counts";
   return ::testing::AssertionFailure()
          << "largest position difference " << (x.position_m - y.position_m).cwiseAbs().maxCoeff()
          << " m";

@@ -42,7 +42,8 @@ SimulationConfig moving_lattice(std::vector<Site>& sites) {
   std::vector<int> order(kSide * kSide * kSide);
   std::iota(order.begin(), order.end(), 0);
   for (std::size_t k = order.size() - 1; k > 0; --k) {
-    std::swap(order[k], order[static_cast<std::size_t>(random.uniform() * static_cast<double>(k + 1))]);
+    std::swap(order[k],
+              order[static_cast<std::size_t>(random.uniform() * static_cast<double>(k + 1))]);
   }
   auto random_vector = [&](double a) {
     return Vector3(random.uniform(-a, a), random.uniform(-a, a), random.uniform(-a, a));
@@ -51,8 +52,9 @@ SimulationConfig moving_lattice(std::vector<Site>& sites) {
     const int i = site % kSide;
     const int j = site / kSide % kSide;
     const int k = site / (kSide * kSide);
-    sites.push_back({spacing * Vector3(i + 0.5, j + 0.5, k + 0.5), random_vector(0.2), random_vector(1e3),
-                     random.uniform(13e-6, 17e-6), random.uniform(380.0, 420.0), site % 2 == 0 ? 0 : second});
+    sites.push_back({spacing * Vector3(i + 0.5, j + 0.5, k + 0.5), random_vector(0.2),
+                     random_vector(1e3), random.uniform(13e-6, 17e-6), random.uniform(380.0, 420.0),
+                     site % 2 == 0 ? 0 : second});
     const Site& s = sites.back();
     scene.sphere(s.position_m, s.velocity_m_per_s, s.temperature_k, s.radius_m, s.population,
                  s.angular_velocity_rad_per_s);
@@ -78,7 +80,8 @@ TEST(SpatialSort, BodiesKeepTheirStateUnderTheirIds) {
     const Site& site = sites[b.id[i]];
     const int material = config.populations[site.population].material;
     const double r = site.radius_m;
-    const double mass = config.materials[material].density_kg_per_m3 * 4.0 / 3.0 * units::pi * r * r * r;
+    const double mass =
+        config.materials[material].density_kg_per_m3 * 4.0 / 3.0 * units::pi * r * r * r;
     EXPECT_EQ(Vector3(b.position_m.col(i)), site.position_m);
     EXPECT_EQ(Vector3(b.velocity_m_per_s.col(i)), site.velocity_m_per_s);
     EXPECT_EQ(Vector3(b.angular_velocity_rad_per_s.col(i)), site.angular_velocity_rad_per_s);
@@ -99,13 +102,15 @@ TEST(SpatialSort, ACheckpointBeforeASortContinuesBitForBit) {
   const SimulationConfig config = moving_lattice(sites);
   Simulation uninterrupted(config);
   uninterrupted.step(1000);
-  ASSERT_GT(uninterrupted.diagnostics().contact_count, 0) << "the checkpoint must carry contact histories";
+  ASSERT_GT(uninterrupted.diagnostics().contact_count, 0)
+      << "the checkpoint must carry contact histories";
   const StateArchive checkpoint = uninterrupted.save_state();
   const std::int64_t rebuilds_before = uninterrupted.diagnostics().neighbor_rebuilds;
   uninterrupted.step(3000);
   // The rebuild that completes count r sorts when (r - 1) is a multiple of 20.
   const std::int64_t rebuilds_after = uninterrupted.diagnostics().neighbor_rebuilds;
-  ASSERT_GT((rebuilds_after - 1) / 20, (rebuilds_before - 1) / 20) << "the continuation must cross a sort";
+  ASSERT_GT((rebuilds_after - 1) / 20, (rebuilds_before - 1) / 20)
+      << "the continuation must cross a sort";
 
   Simulation resumed(config, checkpoint);
   resumed.step(3000);

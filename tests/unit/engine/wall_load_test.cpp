@@ -31,7 +31,8 @@ TEST(WallLoads, ASettledBedWeighsOnTheSubstrateWithItsWeight) {
   for (int k = 0; k < 3; ++k) {
     for (int j = 0; j < 3; ++j) {
       for (int i = 0; i < 3; ++i) {
-        scene.sphere(Vector3(20e-6 + 40e-6 * i + 2e-6 * k, 20e-6 + 40e-6 * j, 16e-6 + 31e-6 * k), Vector3::Zero());
+        scene.sphere(Vector3(20e-6 + 40e-6 * i + 2e-6 * k, 20e-6 + 40e-6 * j, 16e-6 + 31e-6 * k),
+                     Vector3::Zero());
       }
     }
   }
@@ -103,9 +104,11 @@ TEST(WallLoads, TheBladeFeelsTheBodiesItPushes) {
   EXPECT_LT(blade_impulse.x(), 0.0) << "the sphere resists the blade's +x motion";
   // Momentum balance in x: what the sphere gained is what the blade and the substrate's friction
   // gave it (minus what the bodies exerted on them), to round-off.
-  const double momentum = simulation.bodies().mass_kg[0] * simulation.bodies().velocity_m_per_s(0, 0);
+  const double momentum =
+      simulation.bodies().mass_kg[0] * simulation.bodies().velocity_m_per_s(0, 0);
   EXPECT_GT(momentum, 0.0);
-  EXPECT_NEAR(momentum, -(blade_impulse.x() + substrate_impulse.x()), 1e-9 * std::abs(blade_impulse.x()));
+  EXPECT_NEAR(momentum, -(blade_impulse.x() + substrate_impulse.x()),
+              1e-9 * std::abs(blade_impulse.x()));
 }
 
 }  // namespace

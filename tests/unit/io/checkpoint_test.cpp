@@ -77,9 +77,19 @@ SimulationConfig restart_from_bodies(SimulationConfig config, const Simulation& 
 StateArchive odd_archive() {
   double quiet_nan = Limits::quiet_NaN();
   StateArchive archive;
-  archive.reals["odd.values"] = {Limits::denorm_min(), -Limits::denorm_min(), -0.0, 0.0, 1e308,
-                                 -1e308, Limits::max(), Limits::min(), Limits::infinity(),
-                                 -Limits::infinity(), quiet_nan, 1.0 / 3.0, 0.1};
+  archive.reals["odd.values"] = {Limits::denorm_min(),
+                                 -Limits::denorm_min(),
+                                 -0.0,
+                                 0.0,
+                                 1e308,
+                                 -1e308,
+                                 Limits::max(),
+                                 Limits::min(),
+                                 Limits::infinity(),
+                                 -Limits::infinity(),
+                                 quiet_nan,
+                                 1.0 / 3.0,
+                                 0.1};
   archive.reals["empty"] = {};
   archive.reals["scalars"] = {4.5e-4};
   archive.integers["body.id"] = {std::numeric_limits<std::int64_t>::min(),
@@ -92,8 +102,7 @@ TEST(Checkpoint, RoundTripIsBitExact) {
   testing::ScratchDir dir;
   const auto path = dir / "state.h5";
   const StateArchive archive = odd_archive();
-  const std::string scene =
-      R"({"name": "odd", "text": "µ \" \\ <&>"})" + std::string(100'000, ' ');
+  const std::string scene = R"({"name": "odd", "text": "µ \" \\ <&>"})" + std::string(100'000, ' ');
   write_checkpoint(path, scene, archive);
   const Checkpoint back = read_checkpoint(path);
   EXPECT_EQ(back.scene_json, scene);

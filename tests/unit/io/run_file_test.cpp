@@ -66,8 +66,8 @@ void check_snapshot(hid_t file, int index, const Expected& e) {
       EXPECT_EQ(position[3 * i + k], e.bodies.position_m(k, Eigen::Index(i)));
     }
   }
-  EXPECT_TRUE(same_bits(read<double>(file, in_group("velocity")),
-                        e.bodies.velocity_m_per_s.data(), 3 * n));
+  EXPECT_TRUE(
+      same_bits(read<double>(file, in_group("velocity")), e.bodies.velocity_m_per_s.data(), 3 * n));
   EXPECT_TRUE(same_bits(read<double>(file, in_group("angular_velocity")),
                         e.bodies.angular_velocity_rad_per_s.data(), 3 * n));
   EXPECT_TRUE(same_bits(read<double>(file, in_group("radius")), e.radius_m.data(), n));
@@ -78,8 +78,9 @@ void check_snapshot(hid_t file, int index, const Expected& e) {
   EXPECT_TRUE(same_bits(read<std::int64_t>(file, in_group("id")), e.bodies.id.data(), n));
 
   const std::pair<const char*, const char*> units[] = {
-      {"position", "m"}, {"velocity", "m/s"}, {"angular_velocity", "rad/s"}, {"radius", "m"},
-      {"temperature", "K"}, {"population", "1"}, {"id", "1"}};
+      {"position", "m"}, {"velocity", "m/s"},  {"angular_velocity", "rad/s"},
+      {"radius", "m"},   {"temperature", "K"}, {"population", "1"},
+      {"id", "1"}};
   for (const auto& [dataset, unit] : units) {
     EXPECT_EQ(string_attribute(file, in_group(dataset), "unit"), unit) << dataset;
   }
@@ -145,10 +146,16 @@ TEST(RunFile, WritesSnapshotsSeriesAndEventsThatReadBack) {
   for (int k = 0; k < 3; ++k) check_snapshot(file.get(), k, expected[k]);
   EXPECT_FALSE(exists(file.get(), "/snapshots/000003"));
 
-  const std::pair<const char*, const char*> columns[] = {
-      {"time", "s"}, {"step", "1"}, {"kinetic_energy", "J"}, {"contact_count", "1"},
-      {"max_overlap_ratio", "1"}, {"body_count", "1"}, {"removed_past_end", "1"},
-      {"removed_outside", "1"}, {"blade_front_x", "m"}, {"mean_temperature", "K"}};
+  const std::pair<const char*, const char*> columns[] = {{"time", "s"},
+                                                         {"step", "1"},
+                                                         {"kinetic_energy", "J"},
+                                                         {"contact_count", "1"},
+                                                         {"max_overlap_ratio", "1"},
+                                                         {"body_count", "1"},
+                                                         {"removed_past_end", "1"},
+                                                         {"removed_outside", "1"},
+                                                         {"blade_front_x", "m"},
+                                                         {"mean_temperature", "K"}};
   for (const auto& [column, unit] : columns) {
     const std::string dataset = std::string("/series/") + column;
     EXPECT_EQ(shape(file.get(), dataset), std::vector<hsize_t>{3}) << column;

@@ -76,13 +76,14 @@ TEST_F(BundledScenes, SpreadSpheresCrossesTheBed) {
   EXPECT_DOUBLE_EQ(c.blade->speed_m_per_s, 0.05);
   EXPECT_DOUBLE_EQ(c.domain.removal_x_m, c.blade->stop_x_m);
   EXPECT_GE(c.blade->start_time_s, 0.005);
-  EXPECT_GE(c.end_time_s,
-            c.blade->start_time_s + (c.blade->stop_x_m - c.blade->start_x_m) / c.blade->speed_m_per_s);
+  EXPECT_GE(c.end_time_s, c.blade->start_time_s +
+                              (c.blade->stop_x_m - c.blade->start_x_m) / c.blade->speed_m_per_s);
   const Simulation simulation(c);
   EXPECT_GE(simulation.bodies().size(), 2000);
   EXPECT_LE(simulation.bodies().size(), 6000);
   for (Eigen::Index i = 0; i < simulation.bodies().size(); ++i) {
-    ASSERT_GT(simulation.bodies().position_m(0, i), c.blade->start_x_m) << "inserted in front of the blade";
+    ASSERT_GT(simulation.bodies().position_m(0, i), c.blade->start_x_m)
+        << "inserted in front of the blade";
   }
 }
 
@@ -133,9 +134,13 @@ void expect_benchmark(const SimulationConfig& c, std::int64_t count, double foot
   EXPECT_EQ(simulation.bodies().size(), count);
 }
 
-TEST_F(BundledScenes, BenchSettle5k) { expect_benchmark(resolve("bench-settle-5k").config, 5000, 0.75e-3); }
+TEST_F(BundledScenes, BenchSettle5k) {
+  expect_benchmark(resolve("bench-settle-5k").config, 5000, 0.75e-3);
+}
 
-TEST_F(BundledScenes, BenchSettle20k) { expect_benchmark(resolve("bench-settle-20k").config, 20000, 1.5e-3); }
+TEST_F(BundledScenes, BenchSettle20k) {
+  expect_benchmark(resolve("bench-settle-20k").config, 20000, 1.5e-3);
+}
 
 TEST_F(BundledScenes, FindsByNameOnly) {
   EXPECT_EQ(find_bundled_scene("settle"), bundled_scene_dir() / "settle.json");

@@ -70,9 +70,11 @@ TEST(SetSceneField, ConvertsNumbersOnlyWithoutLoss) {
   EXPECT_EQ(s.guards().check_interval_steps(), 20);
   EXPECT_EQ(error_path([&] { set_scene_field(s, "guards.check_interval_steps", 20.5); }),
             "guards.check_interval_steps");
-  EXPECT_EQ(error_path([&] { set_scene_field(s, "end_time_s", (std::int64_t{1} << 53) + 1); }), "end_time_s");
-  EXPECT_EQ(error_path([&] { set_scene_field(s, "insertions[0].random_box.seed", std::int64_t{-1}); }),
-            "insertions[0].random_box.seed");
+  EXPECT_EQ(error_path([&] { set_scene_field(s, "end_time_s", (std::int64_t{1} << 53) + 1); }),
+            "end_time_s");
+  EXPECT_EQ(
+      error_path([&] { set_scene_field(s, "insertions[0].random_box.seed", std::int64_t{-1}); }),
+      "insertions[0].random_box.seed");
   EXPECT_EQ(s.guards().check_interval_steps(), 20) << "a failed set leaves the field";
 }
 
@@ -80,7 +82,8 @@ TEST(SetSceneField, RejectsTypeMismatches) {
   v1::Scene s = two_material_scene();
   EXPECT_NE(error_text([&] { set_scene_field(s, "blade.gap_m", true); }).find("expected a number"),
             std::string::npos);
-  EXPECT_EQ(error_path([&] { set_scene_field(s, "blade.gap_m", std::string("0.1")); }), "blade.gap_m");
+  EXPECT_EQ(error_path([&] { set_scene_field(s, "blade.gap_m", std::string("0.1")); }),
+            "blade.gap_m");
   EXPECT_EQ(error_path([&] { set_scene_field(s, "models.thermal_softening", 1.0); }),
             "models.thermal_softening");
   EXPECT_EQ(error_path([&] { set_scene_field(s, "materials[0].name", 1.0); }), "materials[0].name");
@@ -95,10 +98,12 @@ TEST(SetSceneField, EnumsByNameShortNameOrNumber) {
   EXPECT_EQ(s.models().adhesion(), v1::ADHESION_MODEL_JKR);
   set_scene_field(s, "models.tangential", std::int64_t{1});
   EXPECT_EQ(s.models().tangential(), v1::TANGENTIAL_MODEL_NONE);
-  const std::string text = error_text([&] { set_scene_field(s, "models.adhesion", std::string("glue")); });
+  const std::string text =
+      error_text([&] { set_scene_field(s, "models.adhesion", std::string("glue")); });
   EXPECT_NE(text.find("models.adhesion"), std::string::npos);
   EXPECT_NE(text.find("ADHESION_MODEL_JKR"), std::string::npos) << text;
-  EXPECT_EQ(error_path([&] { set_scene_field(s, "models.adhesion", std::int64_t{7}); }), "models.adhesion");
+  EXPECT_EQ(error_path([&] { set_scene_field(s, "models.adhesion", std::int64_t{7}); }),
+            "models.adhesion");
 }
 
 TEST(SetSceneField, SelectsAOneofMember) {
@@ -113,10 +118,13 @@ TEST(SetSceneField, BadPathsNameThePath) {
   v1::Scene s = two_material_scene();
   const std::string unknown = error_text([&] { set_scene_field(s, "blade.speeed_m_per_s", 1.0); });
   EXPECT_EQ(unknown.rfind("blade.speeed_m_per_s: ", 0), 0u) << unknown;
-  EXPECT_NE(unknown.find("speed_m_per_s"), std::string::npos) << "lists the known fields: " << unknown;
+  EXPECT_NE(unknown.find("speed_m_per_s"), std::string::npos)
+      << "lists the known fields: " << unknown;
   EXPECT_EQ(error_path([&] { set_scene_field(s, "materials[2].poisson_ratio", 0.3); }),
             "materials[2].poisson_ratio");
-  EXPECT_NE(error_text([&] { set_scene_field(s, "materials[2].poisson_ratio", 0.3); }).find("out of range"),
+  EXPECT_NE(error_text([&] {
+              set_scene_field(s, "materials[2].poisson_ratio", 0.3);
+            }).find("out of range"),
             std::string::npos);
   EXPECT_EQ(error_path([&] { set_scene_field(s, "materials.poisson_ratio", 0.3); }),
             "materials.poisson_ratio");
@@ -136,7 +144,8 @@ TEST(SetSceneField, AFailedSetChangesNothing) {
   EXPECT_THROW(set_scene_field(s, "substrate.temperature_k", true), ConfigError);
   EXPECT_THROW(set_scene_field(s, "materials[1].restitution.bogus", 1.0), ConfigError);
   EXPECT_THROW(set_scene_field_text(s, "insertions[0].lattice.spacing_m", "x"), ConfigError);
-  EXPECT_THROW(set_scene_field_text(s, "time_step", R"({"fraction": 0.2, "bogus": 1})"), ConfigError);
+  EXPECT_THROW(set_scene_field_text(s, "time_step", R"({"fraction": 0.2, "bogus": 1})"),
+               ConfigError);
   EXPECT_FALSE(s.has_substrate());
   EXPECT_EQ(s.materials(1).dissipation_case(), v1::Material::kNormalDissipationS);
   EXPECT_TRUE(s.insertions(0).has_random_box());
@@ -168,8 +177,8 @@ TEST(SetSceneFieldText, MessagesTakeJson) {
   set_scene_field_text(s, "materials[1]", R"({"name": "glass", "poisson_ratio": 0.2})");
   EXPECT_EQ(s.materials(1).name(), "glass");
   EXPECT_EQ(s.materials(1).dissipation_case(), v1::Material::DISSIPATION_NOT_SET);
-  set_scene_field_text(s, "walls",
-                       R"([{"name": "a", "normal": {"x": 1}}, {"name": "b", "normal": {"x": -1}}])");
+  set_scene_field_text(
+      s, "walls", R"([{"name": "a", "normal": {"x": 1}}, {"name": "b", "normal": {"x": -1}}])");
   ASSERT_EQ(s.walls_size(), 2);
   EXPECT_EQ(s.walls(1).name(), "b");
   EXPECT_EQ(s.materials_size(), 2);
@@ -177,11 +186,14 @@ TEST(SetSceneFieldText, MessagesTakeJson) {
 
 TEST(SetSceneFieldText, ErrorsNameTheFieldInsideTheJson) {
   v1::Scene s = two_material_scene();
-  EXPECT_EQ(error_path([&] { set_scene_field_text(s, "blade", R"({"speeed": 1})"); }), "blade.speeed");
-  EXPECT_EQ(error_path([&] { set_scene_field_text(s, "walls", R"([{"name": "a"}, {"nam": "b"}])"); }),
-            "walls[1].nam");
-  EXPECT_EQ(error_path([&] { set_scene_field_text(s, "materials[0]", R"({"poisson_ratio": "x"})"); }),
-            "materials[0].poisson_ratio");
+  EXPECT_EQ(error_path([&] { set_scene_field_text(s, "blade", R"({"speeed": 1})"); }),
+            "blade.speeed");
+  EXPECT_EQ(
+      error_path([&] { set_scene_field_text(s, "walls", R"([{"name": "a"}, {"nam": "b"}])"); }),
+      "walls[1].nam");
+  EXPECT_EQ(
+      error_path([&] { set_scene_field_text(s, "materials[0]", R"({"poisson_ratio": "x"})"); }),
+      "materials[0].poisson_ratio");
   EXPECT_EQ(error_path([&] { set_scene_field_text(s, "blade.gap_m", "abc"); }), "blade.gap_m");
   EXPECT_EQ(error_path([&] { set_scene_field_text(s, "blade.gap_m", "true"); }), "blade.gap_m");
   EXPECT_EQ(error_path([&] { set_scene_field_text(s, "blade.gap_m", "1e-4m"); }), "blade.gap_m");
@@ -206,7 +218,8 @@ TEST(GetSceneField, ReadsSetValues) {
 TEST(GetSceneField, ReadsDefaultsForFieldsLeftOut) {
   v1::Scene s = two_material_scene();
   EXPECT_EQ(get_scene_field(s, "blade.gap_m"), FieldValue(100e-6));
-  EXPECT_EQ(get_scene_field(s, "blade.stop_x_m"), FieldValue(1e-3));  // the default domain's upper x
+  EXPECT_EQ(get_scene_field(s, "blade.stop_x_m"),
+            FieldValue(1e-3));  // the default domain's upper x
   EXPECT_EQ(get_scene_field(s, "materials[0].poisson_ratio"), FieldValue(0.4));
   EXPECT_EQ(get_scene_field(s, "materials[0].normal_dissipation_s"), FieldValue(1.85e-7));
   EXPECT_EQ(get_scene_field(s, "time_step.fraction"), FieldValue(0.1));
@@ -224,7 +237,8 @@ TEST(GetSceneField, RejectsWhatIsNoScalarOrNotThere) {
   EXPECT_EQ(error_path([&] { get_scene_field(s, "blade"); }), "blade");
   EXPECT_EQ(error_path([&] { get_scene_field(s, "materials"); }), "materials");
   EXPECT_EQ(error_path([&] { get_scene_field(s, "materials[0]"); }), "materials[0]");
-  EXPECT_EQ(error_path([&] { get_scene_field(s, "substrate.temperature_k"); }), "substrate.temperature_k");
+  EXPECT_EQ(error_path([&] { get_scene_field(s, "substrate.temperature_k"); }),
+            "substrate.temperature_k");
   EXPECT_EQ(error_path([&] { get_scene_field(s, "domain.removal_x_m"); }), "domain.removal_x_m");
   EXPECT_EQ(error_path([&] { get_scene_field(s, "materials[1].restitution.coefficient"); }),
             "materials[1].restitution.coefficient");

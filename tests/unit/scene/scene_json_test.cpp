@@ -76,7 +76,8 @@ TEST(SceneJson, KeepsExplicitZerosOfOptionalFields) {
 }
 
 TEST(SceneJson, UnknownNestedFieldIsNamed) {
-  EXPECT_EQ(parse_error(R"({"blade": {"speeed_m_per_s": 1}})").field_path(), "blade.speeed_m_per_s");
+  EXPECT_EQ(parse_error(R"({"blade": {"speeed_m_per_s": 1}})").field_path(),
+            "blade.speeed_m_per_s");
 }
 
 TEST(SceneJson, UnknownTopLevelFieldIsNamed) {
@@ -108,7 +109,8 @@ TEST(SceneJson, UnknownEnumNameListsTheValues) {
 }
 
 TEST(SceneJson, BothDissipationFormsAreRejected) {
-  EXPECT_EQ(parse_error(R"({"materials": [{"normal_dissipation_s": 1e-7, "restitution": {}}]})").field_path(),
+  EXPECT_EQ(parse_error(R"({"materials": [{"normal_dissipation_s": 1e-7, "restitution": {}}]})")
+                .field_path(),
             "materials[0].restitution");
 }
 

@@ -171,7 +171,8 @@ TEST(ResolveScene, RestitutionTargetGivesItsDissipation) {
   const ResolvedScene r = resolve_scene(scene);
   const double a_n = r.config.materials[0].normal_dissipation_s;
   // The reference diameter is the population's mean, (29.2 + 30) / 2 um.
-  EXPECT_NEAR(restitution_coefficient(a_n, equal_spheres(1000.0, 2.3e6, 0.4, 29.6e-6), 0.05), 0.7, 1e-6);
+  EXPECT_NEAR(restitution_coefficient(a_n, equal_spheres(1000.0, 2.3e6, 0.4, 29.6e-6), 0.05), 0.7,
+              1e-6);
   EXPECT_NEAR(a_n, 4.55e-7, 0.01e-7);
   ASSERT_FALSE(r.derivations.empty());
   EXPECT_NE(r.derivations[0].find("A_n = 4.55"), std::string::npos) << r.derivations[0];
@@ -185,7 +186,8 @@ TEST(ResolveScene, PaperNumbersForThirtyMicronSpheres) {
   target->set_impact_speed_m_per_s(0.05);
   target->set_reference_diameter_m(30e-6);
   EXPECT_NEAR(resolve_scene(scene).config.materials[0].normal_dissipation_s, 4.61e-7, 0.01e-7);
-  EXPECT_NEAR(restitution_coefficient(1.85e-7, equal_spheres(1000.0, 2.3e6, 0.4, 30e-6), 0.05), 0.861, 1e-3);
+  EXPECT_NEAR(restitution_coefficient(1.85e-7, equal_spheres(1000.0, 2.3e6, 0.4, 30e-6), 0.05),
+              0.861, 1e-3);
 }
 
 TEST(ResolveScene, ReferenceDiameterIsTheMeanOfTheMaterialsPopulations) {
@@ -199,9 +201,11 @@ TEST(ResolveScene, ReferenceDiameterIsTheMeanOfTheMaterialsPopulations) {
     "end_time_s": 0.01})");
   const SimulationConfig c = resolve_scene(scene).config;
   EXPECT_NEAR(c.materials[0].normal_dissipation_s,
-              dissipation_for_restitution(0.5, equal_spheres(1000.0, 2.3e6, 0.4, 26e-6), 0.1), 1e-6 * 1e-7);
+              dissipation_for_restitution(0.5, equal_spheres(1000.0, 2.3e6, 0.4, 26e-6), 0.1),
+              1e-6 * 1e-7);
   EXPECT_NEAR(c.materials[1].normal_dissipation_s,
-              dissipation_for_restitution(0.5, equal_spheres(1000.0, 2.3e6, 0.4, 29.6e-6), 0.1), 1e-6 * 1e-7);
+              dissipation_for_restitution(0.5, equal_spheres(1000.0, 2.3e6, 0.4, 29.6e-6), 0.1),
+              1e-6 * 1e-7);
 }
 
 TEST(ResolveScene, TableDissipationReportsItsRestitution) {
@@ -212,7 +216,9 @@ TEST(ResolveScene, TableDissipationReportsItsRestitution) {
   EXPECT_NE(r.derivations[0].find("restitution 0.8595"), std::string::npos) << r.derivations[0];
 }
 
-TEST(ResolveScene, FullSceneIsValid) { EXPECT_NO_THROW(resolve_scene(parse_scene_json(full_scene))); }
+TEST(ResolveScene, FullSceneIsValid) {
+  EXPECT_NO_THROW(resolve_scene(parse_scene_json(full_scene)));
+}
 
 TEST(ResolveScene, RangeErrorsSayTheRangeAndTheValue) {
   v1::Scene scene = parse_scene_json(minimal_scene);
@@ -293,21 +299,27 @@ INSTANTIATE_TEST_SUITE_P(
                     "materials[0].physical_youngs_modulus_pa"},
         InvalidCase{{{"materials[0].poisson_ratio", "0.5"}}, "materials[0].poisson_ratio"},
         InvalidCase{{{"materials[0].poisson_ratio", "-0.1"}}, "materials[0].poisson_ratio"},
-        InvalidCase{{{"materials[0].friction_coefficient", "-0.1"}}, "materials[0].friction_coefficient"},
+        InvalidCase{{{"materials[0].friction_coefficient", "-0.1"}},
+                    "materials[0].friction_coefficient"},
         InvalidCase{{{"materials[0].surface_energy_j_per_m2", "-1e-5"}},
                     "materials[0].surface_energy_j_per_m2"},
-        InvalidCase{{{"materials[0].normal_dissipation_s", "-1e-7"}}, "materials[0].normal_dissipation_s"},
-        InvalidCase{{{"materials[0].restitution", R"({"coefficient": 1, "impact_speed_m_per_s": 0.05})"}},
-                    "materials[0].restitution.coefficient"},
-        InvalidCase{{{"materials[0].restitution", R"({"coefficient": 0, "impact_speed_m_per_s": 0.05})"}},
-                    "materials[0].restitution.coefficient"},
+        InvalidCase{{{"materials[0].normal_dissipation_s", "-1e-7"}},
+                    "materials[0].normal_dissipation_s"},
+        InvalidCase{
+            {{"materials[0].restitution", R"({"coefficient": 1, "impact_speed_m_per_s": 0.05})"}},
+            "materials[0].restitution.coefficient"},
+        InvalidCase{
+            {{"materials[0].restitution", R"({"coefficient": 0, "impact_speed_m_per_s": 0.05})"}},
+            "materials[0].restitution.coefficient"},
         InvalidCase{{{"materials[0].restitution", R"({"coefficient": 0.7})"}},
                     "materials[0].restitution.impact_speed_m_per_s"},
-        InvalidCase{{{"materials[0].restitution", R"({"coefficient": 0.7, "impact_speed_m_per_s": 0.05,
+        InvalidCase{
+            {{"materials[0].restitution", R"({"coefficient": 0.7, "impact_speed_m_per_s": 0.05,
                                                       "reference_diameter_m": -1})"}},
-                    "materials[0].restitution.reference_diameter_m"},
+            "materials[0].restitution.reference_diameter_m"},
         InvalidCase{{{"materials[0].transition_width_k", "0"}}, "materials[0].transition_width_k"},
-        InvalidCase{{{"materials[0].melting_temperature_k", "0"}}, "materials[0].melting_temperature_k"},
+        InvalidCase{{{"materials[0].melting_temperature_k", "0"}},
+                    "materials[0].melting_temperature_k"},
         InvalidCase{{{"materials[0].emissivity", "1.5"}}, "materials[0].emissivity"},
         InvalidCase{{{"materials[0].density_kg_per_m3", "nan"}}, "materials[0].density_kg_per_m3"},
         InvalidCase{{{"materials[0].youngs_modulus_pa", "inf"}}, "materials[0].youngs_modulus_pa"},
@@ -325,7 +337,8 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{{{"domain.box.upper_m.x", "0"}}, "domain.box.upper_m.x"},
         InvalidCase{{{"domain.box.upper_m.z", "-1"}}, "domain.box.upper_m.z"},
         InvalidCase{{{"domain.box.upper_m.y", "60e-6"}}, "domain.periodic_y"},
-        InvalidCase{{{"domain.periodic_x", "true"}, {"domain.box.upper_m.x", "60e-6"}}, "domain.periodic_x"},
+        InvalidCase{{{"domain.periodic_x", "true"}, {"domain.box.upper_m.x", "60e-6"}},
+                    "domain.periodic_x"},
         InvalidCase{{{"domain.periodic_x", "true"}, {"skin_m", "0.5e-3"}}, "domain.periodic_x"},
         InvalidCase{{{"domain.removal_x_m", "2e-3"}}, "domain.removal_x_m"},
         InvalidCase{{{"domain.removal_x_m", "0"}}, "domain.removal_x_m"},
@@ -334,7 +347,8 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{{{"time_step.fraction", "0"}}, "time_step.fraction"},
         InvalidCase{{{"time_step.fraction", "1.5"}}, "time_step.fraction"},
         InvalidCase{{{"time_step.fixed_dt_s", "-1e-7"}}, "time_step.fixed_dt_s"},
-        InvalidCase{{{"time_step.max_expected_speed_m_per_s", "0"}}, "time_step.max_expected_speed_m_per_s"},
+        InvalidCase{{{"time_step.max_expected_speed_m_per_s", "0"}},
+                    "time_step.max_expected_speed_m_per_s"},
         InvalidCase{{{"end_time_s", "0"}}, "end_time_s"},
         InvalidCase{{{"output.snapshot_interval_s", "0"}}, "output.snapshot_interval_s"},
         InvalidCase{{{"output.series_interval_s", "-1"}}, "output.series_interval_s"},
@@ -356,7 +370,8 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{{{"blade.speed_m_per_s", "-0.01"}}, "blade.speed_m_per_s"},
         InvalidCase{{{"blade.stop_x_m", "1e-4"}}, "blade.stop_x_m"},
         InvalidCase{{{"blade.height_m", "0"}}, "blade.height_m"},
-        InvalidCase{{{"blade.gap_m", "2e-3"}}, "blade.height_m"},  // the default height turns negative
+        InvalidCase{{{"blade.gap_m", "2e-3"}},
+                    "blade.height_m"},  // the default height turns negative
         InvalidCase{{{"blade.material", "x"}}, "blade.material"},
         InvalidCase{{{"blade.temperature_k", "0"}}, "blade.temperature_k"},
         InvalidCase{{{"blade.start_time_s", "-1"}}, "blade.start_time_s"},
@@ -378,11 +393,13 @@ INSTANTIATE_TEST_SUITE_P(
                     "insertions[0].random_box.max_attempts"},
         InvalidCase{{{lattice + "spacing_m", "31e-6"}}, lattice + "spacing_m"},  // < 30 + 2 x 1 um
         InvalidCase{{{lattice + "jitter_m", "-1e-6"}}, lattice + "jitter_m"},
-        InvalidCase{{{lattice + "velocity_amplitude_m_per_s", "-1"}}, lattice + "velocity_amplitude_m_per_s"},
+        InvalidCase{{{lattice + "velocity_amplitude_m_per_s", "-1"}},
+                    lattice + "velocity_amplitude_m_per_s"},
         InvalidCase{{{lattice + "max_count", "0"}}, lattice + "max_count"},
         InvalidCase{{{lattice + "population", "x"}}, lattice + "population"},
         InvalidCase{{{lattice + "region.upper_m.y", "2e-3"}}, lattice + "region.upper_m.y"},
-        InvalidCase{{{lattice + "region.upper_m.z", "5.2e-4"}}, lattice + "region.upper_m.z"},  // no site
+        InvalidCase{{{lattice + "region.upper_m.z", "5.2e-4"}},
+                    lattice + "region.upper_m.z"},  // no site
         InvalidCase{{{particle + "radius_m", "20e-6"}}, particle + "radius_m"},
         InvalidCase{{{particle + "radius_m", "10e-6"}}, particle + "radius_m"},
         InvalidCase{{{particle + "position_m.z", "1.1e-3"}}, particle + "position_m.z"},

@@ -7,9 +7,7 @@
 namespace powderdem::server {
 namespace {
 
-ServerConfig parse(std::vector<std::string_view> args) {
-  return parse_server_arguments(args);
-}
+ServerConfig parse(std::vector<std::string_view> args) { return parse_server_arguments(args); }
 
 TEST(ServerConfig, ParsesEveryOption) {
   const ServerConfig c =

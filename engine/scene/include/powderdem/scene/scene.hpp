@@ -66,8 +66,8 @@ bool is_runtime_parameter(std::string_view path);
 // $POWDERDEM_SCENE_DIR when set, else the source tree's scenes/ directory.
 std::filesystem::path bundled_scene_dir();
 
-// "settle" -> <dir>/settle.json (by default the bundled scenes); ConfigError("scene", ...) listing the available
-// names when there is none, and for names with a path separator or "..".
+// "settle" -> <dir>/settle.json (by default the bundled scenes); ConfigError("scene", ...) listing
+// the available names when there is none, and for names with a path separator or "..".
 std::filesystem::path find_bundled_scene(std::string_view name,
                                          const std::filesystem::path& dir = bundled_scene_dir());
 
