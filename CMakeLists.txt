@@ -21,6 +21,7 @@ find_package(Protobuf REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(cppzmq REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_subdirectory(proto)
 add_subdirectory(engine)

@@ -1,6 +1,7 @@
 # powderdem_engine: the physics. Eigen only: no protobuf, ZeroMQ or HDF5 in here.
 add_library(powderdem_engine
   src/contact/collision.cpp
+  src/core/parallel.cpp
   src/contact/material_pairs.cpp
   src/insertion/estimates.cpp
   src/insertion/insertion.cpp
@@ -15,7 +16,7 @@ add_library(powderdem_engine
 target_include_directories(powderdem_engine
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(powderdem_engine PUBLIC Eigen3::Eigen)
+target_link_libraries(powderdem_engine PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
 powderdem_warnings(powderdem_engine)
 
 # Internal headers, for the unit tests of the kernels and lists.

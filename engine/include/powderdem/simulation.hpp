@@ -93,6 +93,11 @@ class Simulation {
 
   StateArchive save_state() const;
 
+  // Threads this run's passes use, from the next step on; 0 (the default) means max_threads().
+  // The results are bit-identical for any count, so a server may change it between steps.
+  void set_threads(int threads);
+  int threads() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

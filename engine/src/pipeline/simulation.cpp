@@ -6,6 +6,7 @@
 
 #include "pipeline/simulation_impl.hpp"
 #include "powderdem/errors.hpp"
+#include "powderdem/parallel.hpp"
 
 namespace powderdem {
 
@@ -214,5 +215,11 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
 }
 
 StateArchive Simulation::save_state() const { return impl_->save(); }
+
+void Simulation::set_threads(int threads) {
+  if (threads < 0) throw ConfigError("threads", "must be >= 0 (0: all cores), got " + std::to_string(threads));
+  impl_->threads = threads;
+}
+int Simulation::threads() const { return resolve_threads(impl_->threads); }
 
 }  // namespace powderdem

@@ -65,6 +65,7 @@ struct Simulation::Impl {
   std::vector<Vector3> wall_force_n;  // on each wall (planes, then the blade), last evaluation
   double max_overlap_ratio = 0.0;
   std::int64_t max_overlap_body = -1;
+  int threads = 0;  // resolved by parallel::resolve_threads at each step
   std::string failure;
   std::int64_t failure_body = -1;
 

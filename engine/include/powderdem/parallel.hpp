@@ -1,0 +1,13 @@
+#pragma once
+// How many threads the engine's passes may use. Results do not depend on it: every pass writes
+// each output element from one thread in a fixed order, so any count gives the same bits.
+
+namespace powderdem {
+
+// OpenMP's default team size: OMP_NUM_THREADS when set, else every core. 1 without OpenMP.
+int max_threads();
+
+// `requested` threads, 0 meaning max_threads(); never fewer than 1.
+int resolve_threads(int requested);
+
+}  // namespace powderdem
