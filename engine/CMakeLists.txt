@@ -8,6 +8,7 @@ add_library(powderdem_engine
   src/neighbor/cell_list.cpp
   src/pipeline/contact_forces.cpp
   src/pipeline/contact_lists.cpp
+  src/pipeline/reductions.cpp
   src/pipeline/simulation.cpp
   src/pipeline/simulation_state.cpp
   src/pipeline/step.cpp

@@ -8,6 +8,10 @@ add_library(powderdem_test_support INTERFACE)
 target_include_directories(powderdem_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(powderdem_test_support INTERFACE GTest::gtest GTest::gtest_main)
 
+# ctest runs tests side by side (-j): each test stays on one thread unless it asks for more
+# (Simulation::set_threads), so that OpenMP teams do not contend for the cores.
+set(powderdem_test_environment "OMP_NUM_THREADS=1")
+
 # powderdem_add_gtest(<name> LABELS <label> SOURCES <file>... [LIBS <target>...]): one label, since
 # gtest_discover_tests splits a list-valued property.
 function(powderdem_add_gtest name)
@@ -15,7 +19,8 @@ function(powderdem_add_gtest name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE powderdem_test_support ${ARG_LIBS})
   powderdem_warnings(${name})
-  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${powderdem_test_environment}"
+    DISCOVERY_TIMEOUT 60)
 endfunction()
 
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS

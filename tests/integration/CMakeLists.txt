@@ -29,5 +29,5 @@ foreach(test_file ${integration_tests})
   set_tests_properties(integration.${stem} PROPERTIES
     LABELS integration
     TIMEOUT 180
-    ENVIRONMENT "PYTHONPATH=${client_pythonpath}:${PROJECT_SOURCE_DIR}/tests/support;POWDERDEMD=$<TARGET_FILE:powderdemd>;POWDERDEM=$<TARGET_FILE:powderdem>;POWDERDEM_SCENE_DIR=${PROJECT_SOURCE_DIR}/scenes;PYTHONDONTWRITEBYTECODE=1")
+    ENVIRONMENT "PYTHONPATH=${client_pythonpath}:${PROJECT_SOURCE_DIR}/tests/support;POWDERDEMD=$<TARGET_FILE:powderdemd>;POWDERDEM=$<TARGET_FILE:powderdem>;POWDERDEM_SCENE_DIR=${PROJECT_SOURCE_DIR}/scenes;PYTHONDONTWRITEBYTECODE=1;${powderdem_test_environment}")
 endforeach()

@@ -42,14 +42,15 @@ struct LawSample {
 // Feeds overlaps k h, k = from .. to, to the law with one history, at rest (quasi-static).
 std::vector<LawSample> drive_law(int from, int to, double h, contact::ContactHistory& history) {
   const contact::PairParameters p = contact::MaterialPairTable({Material{}})(0, 0);
-  const contact::ContactSettings settings{1e-2, 1e-8};
+  const contact::ContactSettings settings{1e-2};
+  constexpr double kDt = 1e-8;  // s
   std::vector<LawSample> samples;
   const int direction = to > from ? 1 : -1;
   for (int k = from; k != to + direction; k += direction) {
     const contact::ContactGeometry g{Vector3::UnitZ(), k * h, Vector3::Zero(), 0.5 * test::kRadius,
                                      393.0};
     contact::ContactResult out;
-    samples.push_back({k * h, JkrLaw::evaluate(g, p, settings, history, out)
+    samples.push_back({k * h, JkrLaw::evaluate(g, p, settings, kDt, history, out)
                                   ? std::optional(out.normal_force_n)
                                   : std::nullopt});
   }

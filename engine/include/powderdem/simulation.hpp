@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "powderdem/config.hpp"
+#include "powderdem/insertion_report.hpp"
 #include "powderdem/state.hpp"
 #include "powderdem/time_step.hpp"
 
@@ -18,16 +19,6 @@ namespace powderdem {
 // Settle: before the blade starts. Spread: the blade moves. Relax: after it stops. Run: no blade.
 enum class Phase { kSettle, kSpread, kRelax, kRun };
 std::string_view phase_name(Phase phase);
-
-struct InsertionReport {
-  struct Entry {
-    std::string kind;  // "random_box", "lattice", "explicit"
-    std::int64_t placed = 0;
-    double volume_m3 = 0.0;
-    std::string outcome;  // why it stopped
-  };
-  std::vector<Entry> entries;
-};
 
 // The force the bodies exert on one wall, summed over its contacts of the last force evaluation.
 struct WallLoad {
@@ -51,6 +42,13 @@ struct Diagnostics {
   std::int64_t removed_outside = 0;   // centres outside the non-periodic faces of the box
   std::int64_t neighbor_rebuilds = 0;
   std::vector<WallLoad> wall_loads;  // the planes in scene order, then the blade
+};
+
+// Where a step's time goes: one entry per stage of the step.
+struct StageTime {
+  std::string name;
+  double seconds = 0.0;
+  std::int64_t runs = 0;
 };
 
 // Everything needed to continue a run bit for bit, as named flat arrays.
@@ -92,6 +90,10 @@ class Simulation {
   void update_parameters(const SimulationConfig& updated);
 
   StateArchive save_state() const;
+
+  // Per-stage wall time since profiling was switched on, in stage order (for the benchmarks).
+  void set_profiling(bool on);
+  std::vector<StageTime> stage_profile() const;
 
   // Threads this run's passes use, from the next step on; 0 (the default) means max_threads().
   // The results are bit-identical for any count, so a server may change it between steps.

@@ -43,7 +43,6 @@ struct ContactResult {
 
 struct ContactSettings {
   double modulus_floor_fraction = 1e-2;
-  double dt_s = 0.0;
 };
 
 template <bool kSoftening, bool kTangential, bool kAdhesion>
@@ -52,9 +51,10 @@ struct ContactLaw {
   static constexpr bool tangential = kTangential;
   static constexpr bool adhesion = kAdhesion;
 
-  // False when a and b are not in contact; the history is then cleared.
+  // False when a and b are not in contact; the history is then cleared. `dt_s` advances the
+  // tangential spring.
   static bool evaluate(const ContactGeometry& g, const PairParameters& p, const ContactSettings& s,
-                       ContactHistory& history, ContactResult& out) {
+                       double dt_s, ContactHistory& history, ContactResult& out) {
     double modulus = p.youngs_modulus_pa;
     if constexpr (kSoftening) {
       modulus *= softening_factor(g.mean_temperature_k, p.melting_temperature_k,
@@ -105,7 +105,7 @@ struct ContactLaw {
           mindlin_tangential_force(history.spring_n, g.normal, tangential_velocity,
                                    mindlin_stiffness(shear_modulus, contact_radius),
                                    2.0 * p.dissipation_s * modulus * contact_radius,
-                                   p.friction_coefficient * std::abs(normal_force), s.dt_s);
+                                   p.friction_coefficient * std::abs(normal_force), dt_s);
     }
     return true;
   }

@@ -1,5 +1,6 @@
 #pragma once
-// Where a sphere centre stands relative to each kind of wall.
+// Where a sphere centre stands relative to each kind of wall, and the walls as the contact pass
+// sees them in one step.
 
 #include <algorithm>
 #include <cmath>
@@ -13,8 +14,9 @@ struct WallProximity {
   double distance;  // from the wall surface to the centre along `normal`; negative inside the wall
 };
 
-inline WallProximity plane_proximity(const PlaneWall& wall, const Vector3& centre) {
-  return {wall.normal, (centre - wall.point_m).dot(wall.normal)};
+inline WallProximity plane_proximity(const Vector3& point_m, const Vector3& normal,
+                                     const Vector3& centre) {
+  return {normal, (centre - point_m).dot(normal)};
 }
 
 // The blade occupies x in [front - thickness, front] and z in [bottom, bottom + height], all y.
@@ -41,6 +43,33 @@ inline WallProximity blade_proximity(const BladeShape& blade, const Vector3& cen
                             Vector3::UnitZ()};
   const int nearest = static_cast<int>(std::min_element(depths, depths + 4) - depths);
   return {faces[nearest], -depths[nearest]};
+}
+
+// One wall in the current step: its shape and position, how fast it moves, and what it is made
+// of. The planes are fixed; the blade's entry is refreshed by the blade-motion stage.
+struct Wall {
+  enum class Shape { kPlane, kBox };
+  Shape shape = Shape::kPlane;
+  Vector3 point_m = Vector3::Zero();  // kPlane
+  Vector3 normal = Vector3::UnitZ();  // kPlane
+  BladeShape box{};                   // kBox
+  Vector3 velocity_m_per_s = Vector3::Zero();
+  double temperature_k = 0.0;
+  int material = 0;
+};
+
+inline WallProximity wall_proximity(const Wall& wall, const Vector3& centre) {
+  return wall.shape == Wall::Shape::kPlane ? plane_proximity(wall.point_m, wall.normal, centre)
+                                           : blade_proximity(wall.box, centre);
+}
+
+inline Wall plane_wall(const PlaneWall& plane) {
+  Wall wall;
+  wall.point_m = plane.point_m;
+  wall.normal = plane.normal;
+  wall.temperature_k = plane.temperature_k;
+  wall.material = plane.material;
+  return wall;
 }
 
 }  // namespace powderdem

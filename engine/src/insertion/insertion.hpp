@@ -3,7 +3,7 @@
 #include <vector>
 
 #include "powderdem/config.hpp"
-#include "powderdem/simulation.hpp"
+#include "powderdem/insertion_report.hpp"
 
 namespace powderdem {
 

@@ -38,13 +38,18 @@ constexpr std::int64_t kSortEveryRebuilds = 20;
 
 bool Simulation::Impl::needs_rebuild() const {
   if (lists_stale) return true;
-  double moved_squared = 0.0;
-  for (Eigen::Index s = 0; s < spheres.size(); ++s) {
-    moved_squared = std::max(
-        moved_squared, (spheres.position_m.col(s) - reference_position_m.col(s)).squaredNorm());
-  }
-  const double moved = std::sqrt(moved_squared);
-  const double blade_moved = std::abs(blade_x_m - reference_blade_x_m);
+  std::vector<double> chunk_max(static_cast<std::size_t>(std::max(1, team)), 0.0);
+  const int chunks =
+      parallel_chunks(team, spheres.size(), [&](int chunk, std::int64_t begin, std::int64_t end) {
+        double largest = 0.0;
+        for (std::int64_t s = begin; s < end; ++s) {
+          largest = std::max(
+              largest, (spheres.position_m.col(s) - reference_position_m.col(s)).squaredNorm());
+        }
+        chunk_max[chunk] = largest;
+      });
+  const double moved = std::sqrt(*std::max_element(chunk_max.begin(), chunk_max.begin() + chunks));
+  const double blade_moved = std::abs(blade_x_m() - reference_blade_x_m);
   return 2.0 * moved >= skin_m || moved + blade_moved >= skin_m;
 }
 
@@ -92,30 +97,34 @@ void Simulation::Impl::rebuild_contacts() {
   }
 
   carry.collect(wall_keys, wall_history);
-  wall_sphere.clear();
-  wall_index.clear();
+  wall_candidates.sphere.clear();
+  wall_candidates.wall.clear();
   wall_keys.clear();
   wall_history.clear();
-  const int planes = static_cast<int>(config.planes.size());
-  const int walls = planes + (config.blade ? 1 : 0);
+  const int wall_count = static_cast<int>(walls.size());
   for (Eigen::Index s = 0; s < spheres.size(); ++s) {
     const Vector3 x = spheres.position_m.col(s);
     const double reach = spheres.radius_m[s] + skin_m + adhesion_reach_m;
-    for (int w = 0; w < walls; ++w) {
-      const double distance = w < planes ? plane_proximity(config.planes[w], x).distance
-                                         : blade_proximity(blade_shape(), x).distance;
-      if (distance >= reach) continue;
+    for (int w = 0; w < wall_count; ++w) {
+      if (wall_proximity(walls[w], x).distance >= reach) continue;
       const ContactKey key{sphere_key(static_cast<int>(s)), static_cast<std::uint64_t>(w)};
-      wall_sphere.push_back(static_cast<std::int32_t>(s));
-      wall_index.push_back(w);
+      wall_candidates.sphere.push_back(static_cast<std::int32_t>(s));
+      wall_candidates.wall.push_back(w);
       wall_keys.push_back(key);
       wall_history.push_back(carry.find(key));
     }
   }
   reference_position_m = spheres.position_m;
-  reference_blade_x_m = blade_x_m;
+  reference_blade_x_m = blade_x_m();
   lists_stale = false;
   ++rebuilds;
+  lists_rebuilt();
+}
+
+void Simulation::Impl::lists_rebuilt() {
+  pair_results.resize(static_cast<Eigen::Index>(pairs.size()), true);
+  wall_results.resize(static_cast<Eigen::Index>(wall_candidates.size()), false);
+  incidence.build(spheres.size(), pairs, wall_candidates);
 }
 
 }  // namespace powderdem

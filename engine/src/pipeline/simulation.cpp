@@ -26,7 +26,7 @@ void Simulation::Impl::derive_parameters() {
   box = PeriodicBox(config.domain);
   pair_table = contact::MaterialPairTable(config.materials);
   time_step = estimate_time_step(config);
-  settings.dt_s = time_step.dt_s;
+  dt_s = time_step.dt_s;
   settings.modulus_floor_fraction = config.models.modulus_floor_fraction;
   double largest_diameter = 0.0;
   for (const Population& p : config.populations)
@@ -49,15 +49,33 @@ void Simulation::Impl::derive_parameters() {
     }
   }
   select_contact_law();
-  if (config.blade && step == 0) blade_x_m = config.blade->start_x_m;
+
+  const double substrate_z_m =
+      config.planes.empty() ? config.domain.lower_m.z() : config.planes.front().point_m.z();
+  if (!config.blade) {
+    blade.reset();
+  } else if (blade) {
+    blade->respecify(*config.blade, substrate_z_m);
+  } else {
+    blade.emplace(*config.blade, substrate_z_m);
+  }
+  walls.clear();
+  wall_names.clear();
+  for (const PlaneWall& plane : config.planes) {
+    walls.push_back(plane_wall(plane));
+    wall_names.push_back(plane.name);
+  }
+  if (blade) {
+    walls.push_back(blade->wall(time_s));
+    wall_names.push_back("blade");
+  }
+  build_stages();
 }
 
 void Simulation::Impl::add_bodies(const std::vector<NewParticle>& particles) {
   const Eigen::Index n = static_cast<Eigen::Index>(particles.size());
-  bodies.resize(n);
-  spheres.owner.resize(n);
-  spheres.material.resize(n);
-  spheres.radius_m.resize(n);
+  resize_fields(bodies, n);
+  resize_fields(spheres, n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const NewParticle& p = particles[i];
     const int material = config.populations[p.population].material;
@@ -69,6 +87,8 @@ void Simulation::Impl::add_bodies(const std::vector<NewParticle>& particles) {
     bodies.position_m.col(i) = p.position_m;
     bodies.velocity_m_per_s.col(i) = p.velocity_m_per_s;
     bodies.angular_velocity_rad_per_s.col(i) = p.angular_velocity_rad_per_s;
+    bodies.force_n.col(i).setZero();
+    bodies.torque_n_m.col(i).setZero();
     bodies.mass_kg[i] = mass;
     bodies.moment_of_inertia_kg_m2[i] = 0.4 * mass * r * r;
     bodies.temperature_k[i] = p.temperature_k;
@@ -78,20 +98,13 @@ void Simulation::Impl::add_bodies(const std::vector<NewParticle>& particles) {
     spheres.material[i] = material;
     spheres.radius_m[i] = r;
   }
-  resize_sphere_work();
-}
-
-void Simulation::Impl::resize_sphere_work() {
-  const Eigen::Index n = spheres.size();
-  spheres.position_m.resize(3, n);
-  spheres.velocity_m_per_s.resize(3, n);
-  spheres.force_n.setZero(3, n);
-  spheres.torque_n_m.setZero(3, n);
 }
 
 void Simulation::Impl::start() {
+  team = resolve_threads(threads);
   rebuild_contacts();  // gathers the sphere state itself
-  (this->*compute_forces)();
+  run_contact_pass();
+  reduce_contacts();
   check_overlap();
 }
 
@@ -120,11 +133,11 @@ void Simulation::step(std::int64_t steps) {
 const SimulationConfig& Simulation::config() const { return impl_->config; }
 double Simulation::time_s() const { return impl_->time_s; }
 std::int64_t Simulation::step_index() const { return impl_->step; }
-double Simulation::dt_s() const { return impl_->settings.dt_s; }
+double Simulation::dt_s() const { return impl_->dt_s; }
 Phase Simulation::phase() const { return impl_->phase(); }
-double Simulation::blade_front_x_m() const { return impl_->blade_x_m; }
+double Simulation::blade_front_x_m() const { return impl_->blade_x_m(); }
 bool Simulation::finished() const {
-  return impl_->time_s >= impl_->config.end_time_s - 0.5 * impl_->settings.dt_s;
+  return impl_->time_s >= impl_->config.end_time_s - 0.5 * impl_->dt_s;
 }
 const TimeStepEstimate& Simulation::time_step() const { return impl_->time_step; }
 const BodyArrays& Simulation::bodies() const { return impl_->bodies; }
@@ -146,15 +159,14 @@ Diagnostics Simulation::diagnostics() const {
     d.max_speed_m_per_s = std::max(d.max_speed_m_per_s, s.bodies.velocity_m_per_s.col(i).norm());
   }
   d.mean_temperature_k = s.bodies.size() > 0 ? s.bodies.temperature_k.mean() : 0.0;
-  d.contact_count = s.contact_count;
-  d.max_overlap_ratio = s.max_overlap_ratio;
-  d.blade_front_x_m = s.blade_x_m;
+  d.contact_count = s.contacts.contact_count;
+  d.max_overlap_ratio = s.contacts.max_overlap_ratio;
+  d.blade_front_x_m = s.blade_x_m();
   d.removed_past_end = s.removed_past_end;
   d.removed_outside = s.removed_outside;
   d.neighbor_rebuilds = s.rebuilds;
-  for (std::size_t w = 0; w < s.wall_force_n.size(); ++w) {
-    d.wall_loads.push_back(
-        {w < s.config.planes.size() ? s.config.planes[w].name : "blade", s.wall_force_n[w]});
+  for (std::size_t w = 0; w < s.contacts.wall_force_n.size(); ++w) {
+    d.wall_loads.push_back({s.wall_names[w], s.contacts.wall_force_n[w]});
   }
   return d;
 }
@@ -216,8 +228,16 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
 
 StateArchive Simulation::save_state() const { return impl_->save(); }
 
+void Simulation::set_profiling(bool on) {
+  impl_->profiling = on;
+  if (on) impl_->build_stages();  // starts the profile afresh
+}
+
+std::vector<StageTime> Simulation::stage_profile() const { return impl_->profile; }
+
 void Simulation::set_threads(int threads) {
-  if (threads < 0) throw ConfigError("threads", "must be >= 0 (0: all cores), got " + std::to_string(threads));
+  if (threads < 0)
+    throw ConfigError("threads", "must be >= 0 (0: all cores), got " + std::to_string(threads));
   impl_->threads = threads;
 }
 int Simulation::threads() const { return resolve_threads(impl_->threads); }

@@ -1,19 +1,26 @@
 #pragma once
 // The state and the step of one Simulation: the facade's implementation, shared by the files of
-// the pipeline. simulation.cpp: set-up and the facade; step.cpp: the step, removal and guards;
-// contact_lists.cpp: neighbour and wall lists with their histories; contact_forces.cpp: the force
-// loops; simulation_state.cpp: checkpoints.
+// the pipeline. simulation.cpp: set-up and the facade; step.cpp: the stages of a step;
+// contact_lists.cpp: neighbour and wall lists with their histories; contact_forces.cpp: the
+// contact pass and the reductions; simulation_state.cpp: checkpoints. The passes themselves
+// (contact_pass.hpp, reductions.hpp, integrate/) take array views, not this struct.
 
+#include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "contact/contact_law.hpp"
 #include "contact/material_pairs.hpp"
+#include "geometry/blade.hpp"
 #include "geometry/periodic_box.hpp"
 #include "geometry/walls.hpp"
 #include "insertion/insertion.hpp"
 #include "neighbor/cell_list.hpp"
+#include "pipeline/contact_pass.hpp"
+#include "pipeline/reductions.hpp"
 #include "powderdem/simulation.hpp"
 
 namespace powderdem {
@@ -29,43 +36,58 @@ struct ContactKey {
 using contact::ContactHistory;
 
 struct Simulation::Impl {
+  // One named stage of a step. It runs in the steps whose number (1 for the first step) is a
+  // multiple of `every_steps`.
+  struct Stage {
+    std::string_view name;
+    void (Impl::*run)();
+    std::int64_t every_steps = 1;
+  };
+
   SimulationConfig config;
   PeriodicBox box;
   contact::MaterialPairTable pair_table;
   contact::ContactSettings settings;
   TimeStepEstimate time_step;
+  double dt_s = 0.0;
   double skin_m = 0.0;
-  double adhesion_reach_m = 0.0;  // how far past touching an adhesive contact can persist
-  void (Impl::*compute_forces)() = nullptr;  // set by select_contact_law
+  double adhesion_reach_m = 0.0;           // how far past touching an adhesive contact can persist
+  void (Impl::*contact_pass)() = nullptr;  // set by select_contact_law
+  std::vector<Stage> stages;               // set by build_stages
 
   BodyArrays bodies;
   SphereArrays spheres;
   std::int64_t next_id = 0;
   InsertionReport insertion;
 
+  std::optional<PrescribedBlade> blade;
+  std::vector<Wall> walls;  // the planes in scene order, then the blade
+  std::vector<std::string> wall_names;
+
   neighbor::CellList cells;
   neighbor::SpherePairs pairs;
   std::vector<ContactKey> pair_keys;
   std::vector<ContactHistory> pair_history;
-  std::vector<std::int32_t> wall_sphere;
-  std::vector<std::int32_t> wall_index;  // < planes.size(): a plane; == planes.size(): the blade
+  ContactResults pair_results;
+  WallCandidates wall_candidates;
   std::vector<ContactKey> wall_keys;
   std::vector<ContactHistory> wall_history;
+  ContactResults wall_results;
+  Incidence incidence;
   Eigen::Matrix3Xd reference_position_m;  // sphere positions at the last rebuild
   double reference_blade_x_m = 0.0;
   bool lists_stale = true;
 
   double time_s = 0.0;
   std::int64_t step = 0;
-  double blade_x_m = 0.0;
   std::int64_t removed_past_end = 0;
   std::int64_t removed_outside = 0;
   std::int64_t rebuilds = 0;
-  std::int64_t contact_count = 0;
-  std::vector<Vector3> wall_force_n;  // on each wall (planes, then the blade), last evaluation
-  double max_overlap_ratio = 0.0;
-  std::int64_t max_overlap_body = -1;
-  int threads = 0;  // resolved by parallel::resolve_threads at each step
+  ContactSummary contacts;  // of the last force evaluation
+  int threads = 0;          // as requested: 0 is max_threads()
+  int team = 1;             // resolved at each step
+  bool profiling = false;
+  std::vector<StageTime> profile;
   std::string failure;
   std::int64_t failure_body = -1;
 
@@ -73,25 +95,29 @@ struct Simulation::Impl {
 
   // set-up (simulation.cpp)
   void derive_parameters();
+  void build_stages();
   void add_bodies(const std::vector<NewParticle>& particles);
-  void resize_sphere_work();
   void start();
 
-  // the step (step.cpp)
+  // the stages (step.cpp), in their order
   void advance();
-  void kick();
-  void drift();
-  bool blade_moving() const;
-  Vector3 blade_velocity() const;
-  BladeShape blade_shape() const;
-  void gather();
-  bool escaped(Eigen::Index body, bool& past_end) const;
+  void move_blade();
+  void kick_and_drift();
   void remove_escaped();
+  void gather();
+  void update_lists();
+  void run_contact_pass() { (this->*contact_pass)(); }
+  void reduce_contacts();
+  void second_kick();
+  void advance_clock();
+  void check_overlap();
+  void check_state();
+
+  double blade_x_m() const { return blade ? blade->front_x_m() : 0.0; }
+  bool escaped(Eigen::Index body, bool& past_end) const;
   // Keeps the bodies at `order`, in that order, and their spheres; the lists go stale.
   void reorder_bodies(const std::vector<std::int32_t>& order);
   [[noreturn]] void fail(const std::string& what, std::int64_t body);
-  void check_overlap();
-  void check_state();
   Phase phase() const;
 
   // contact lists (contact_lists.cpp)
@@ -99,13 +125,13 @@ struct Simulation::Impl {
   ContactKey sphere_pair_key(int a, int b) const;
   std::uint64_t sphere_key(int s) const;
   void rebuild_contacts();
+  void lists_rebuilt();  // sizes the per-contact results and builds the incidence list
 
-  // forces (contact_forces.cpp)
-  void select_contact_law();  // points compute_forces at the instantiation the models select
+  // contact pass (contact_forces.cpp)
+  void select_contact_law();  // points contact_pass at the instantiation the models select
   template <class Law>
-  void compute_forces_with();
-  void note_contact(double overlap_m, double smaller_radius_m, int sphere);
-  void reduce_onto_bodies();
+  void contact_pass_with();
+  ContactInputs contact_inputs() const;
 
   // checkpoints (simulation_state.cpp)
   StateArchive save() const;

@@ -1,8 +1,11 @@
 #include "pipeline/simulation_impl.hpp"
 
+#include <string>
+#include <string_view>
 #include <type_traits>
 
 #include "powderdem/errors.hpp"
+#include "powderdem/parallel.hpp"
 
 namespace powderdem {
 namespace {
@@ -44,45 +47,36 @@ void load_contacts(const StateArchive& archive, const std::string& list,
 }
 
 // Every archived field, listed once for both directions: `Archive` is Saver (Run = const Impl) or
-// Loader (Run = Impl).
+// Loader (Run = Impl). Body and sphere arrays come from their field registries.
 template <class Archive, class Run>
 void archive_state(Archive& archive, Run& run) {
-  archive.field("body.id", run.bodies.id);
-  archive.field("body.population", run.bodies.population);
-  archive.field("body.position_m", run.bodies.position_m);
-  archive.field("body.velocity_m_per_s", run.bodies.velocity_m_per_s);
-  archive.field("body.angular_velocity_rad_per_s", run.bodies.angular_velocity_rad_per_s);
-  archive.field("body.force_n", run.bodies.force_n);
-  archive.field("body.torque_n_m", run.bodies.torque_n_m);
-  archive.field("body.mass_kg", run.bodies.mass_kg);
-  archive.field("body.moment_of_inertia_kg_m2", run.bodies.moment_of_inertia_kg_m2);
-  archive.field("body.temperature_k", run.bodies.temperature_k);
-  archive.field("body.first_sphere", run.bodies.first_sphere);
-  archive.field("body.sphere_count", run.bodies.sphere_count);
-  archive.field("sphere.owner", run.spheres.owner);
-  archive.field("sphere.material", run.spheres.material);
-  archive.field("sphere.radius_m", run.spheres.radius_m);
+  run.bodies.for_each_field([&archive](std::string_view name, FieldRole role, auto& field) {
+    if (role == FieldRole::kState) archive.field("body." + std::string(name), field);
+  });
+  run.spheres.for_each_field([&archive](std::string_view name, FieldRole role, auto& field) {
+    if (role == FieldRole::kState) archive.field("sphere." + std::string(name), field);
+  });
   archive.field("reference_position_m", run.reference_position_m);
   archive.field("pair.a", run.pairs.a);
   archive.field("pair.b", run.pairs.b);
   archive.field("pair.shift_m", run.pairs.shift_m);
   archive.contacts("pair", run.pair_keys, run.pair_history);
-  archive.field("wall.sphere", run.wall_sphere);
-  archive.field("wall.index", run.wall_index);
+  archive.field("wall.sphere", run.wall_candidates.sphere);
+  archive.field("wall.index", run.wall_candidates.wall);
   archive.contacts("wall", run.wall_keys, run.wall_history);
   archive.field("time_s", run.time_s);
   archive.field("step", run.step);
-  archive.field("blade_x_m", run.blade_x_m);
+  if (run.blade) archive.field("blade_x_m", run.blade->front_x_m());
   archive.field("reference_blade_x_m", run.reference_blade_x_m);
   archive.field("lists_stale", run.lists_stale);
   archive.field("next_id", run.next_id);
   archive.field("removed_past_end", run.removed_past_end);
   archive.field("removed_outside", run.removed_outside);
   archive.field("rebuilds", run.rebuilds);
-  archive.field("contact_count", run.contact_count);
-  archive.field("wall_force_n", run.wall_force_n);
-  archive.field("max_overlap_ratio", run.max_overlap_ratio);
-  archive.field("max_overlap_body", run.max_overlap_body);
+  archive.field("contact_count", run.contacts.contact_count);
+  archive.field("wall_force_n", run.contacts.wall_force_n);
+  archive.field("max_overlap_ratio", run.contacts.max_overlap_ratio);
+  archive.field("max_overlap_sphere", run.contacts.max_overlap_sphere);
 }
 
 struct Saver {
@@ -163,8 +157,11 @@ StateArchive Simulation::Impl::save() const {
 void Simulation::Impl::restore(const StateArchive& archive) {
   const Loader loader{archive};
   archive_state(loader, *this);
-  resize_sphere_work();
+  resize_fields(spheres, static_cast<Eigen::Index>(spheres.owner.size()));
+  if (blade) walls.back() = blade->wall(time_s);
+  team = resolve_threads(threads);
   gather();
+  lists_rebuilt();
 }
 
 }  // namespace powderdem

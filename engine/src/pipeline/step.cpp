@@ -1,65 +1,79 @@
-#include "pipeline/simulation_impl.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <sstream>
 
+#include "integrate/velocity_verlet.hpp"
+#include "pipeline/simulation_impl.hpp"
 #include "powderdem/errors.hpp"
+#include "powderdem/parallel.hpp"
 
 namespace powderdem {
 
-void Simulation::Impl::advance() {
-  kick();
-  drift();
-  remove_escaped();
-  gather();
-  if (needs_rebuild()) rebuild_contacts();
-  (this->*compute_forces)();
-  kick();
-  time_s += settings.dt_s;
-  ++step;
-  check_overlap();
-  if (step % config.guards.check_interval_steps == 0) check_state();
+// The step as an ordered list of stages. A new stage (a thermal update, an analysis) is one entry
+// here and one member function; a scene leaves out the stages of models it does not use.
+void Simulation::Impl::build_stages() {
+  stages.clear();
+  if (blade) stages.push_back({"blade motion", &Impl::move_blade});
+  stages.push_back({"kick and drift", &Impl::kick_and_drift});
+  stages.push_back({"removal", &Impl::remove_escaped});
+  stages.push_back({"gather", &Impl::gather});
+  stages.push_back({"lists", &Impl::update_lists});
+  stages.push_back({"contact pass", &Impl::run_contact_pass});
+  stages.push_back({"reductions", &Impl::reduce_contacts});
+  stages.push_back({"second kick", &Impl::second_kick});
+  stages.push_back({"clock", &Impl::advance_clock});
+  stages.push_back({"overlap guard", &Impl::check_overlap});
+  stages.push_back({"state guard", &Impl::check_state, config.guards.check_interval_steps});
+  profile.assign(stages.size(), StageTime{});
+  for (std::size_t k = 0; k < stages.size(); ++k) profile[k].name = stages[k].name;
 }
 
-void Simulation::Impl::kick() {
-  const double half = 0.5 * settings.dt_s;
-  for (Eigen::Index i = 0; i < bodies.size(); ++i) {
-    bodies.velocity_m_per_s.col(i) += (half / bodies.mass_kg[i]) * bodies.force_n.col(i);
-    bodies.angular_velocity_rad_per_s.col(i) +=
-        (half / bodies.moment_of_inertia_kg_m2[i]) * bodies.torque_n_m.col(i);
+void Simulation::Impl::advance() {
+  team = resolve_threads(threads);
+  const std::int64_t number = step + 1;
+  for (std::size_t k = 0; k < stages.size(); ++k) {
+    const Stage& stage = stages[k];
+    if (number % stage.every_steps != 0) continue;
+    if (!profiling) {
+      (this->*stage.run)();
+      continue;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    (this->*stage.run)();
+    profile[k].seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ++profile[k].runs;
   }
 }
 
-void Simulation::Impl::drift() {
-  bodies.position_m += settings.dt_s * bodies.velocity_m_per_s;
-  if (blade_moving())
-    blade_x_m =
-        std::min(blade_x_m + config.blade->speed_m_per_s * settings.dt_s, config.blade->stop_x_m);
+void Simulation::Impl::move_blade() {
+  blade->advance(time_s, dt_s);
+  walls.back() = blade->wall(time_s);
 }
 
-bool Simulation::Impl::blade_moving() const {
-  return config.blade && time_s >= config.blade->start_time_s && blade_x_m < config.blade->stop_x_m;
+void Simulation::Impl::kick_and_drift() {
+  half_kick(bodies, dt_s, team);
+  drift(bodies, dt_s, team);
 }
 
-Vector3 Simulation::Impl::blade_velocity() const {
-  return blade_moving() ? Vector3(config.blade->speed_m_per_s, 0.0, 0.0) : Vector3::Zero();
-}
+void Simulation::Impl::second_kick() { half_kick(bodies, dt_s, team); }
 
-BladeShape Simulation::Impl::blade_shape() const {
-  const Blade& b = *config.blade;
-  const double substrate_z =
-      config.planes.empty() ? config.domain.lower_m.z() : config.planes.front().point_m.z();
-  return {blade_x_m, b.thickness_m, substrate_z + b.gap_m, b.height_m};
+void Simulation::Impl::advance_clock() {
+  time_s += dt_s;
+  ++step;
 }
 
 void Simulation::Impl::gather() {
-  for (Eigen::Index s = 0; s < spheres.size(); ++s) {
+  parallel_for(team, spheres.size(), [this](std::int64_t s) {
     const int owner = spheres.owner[s];
     spheres.position_m.col(s) = bodies.position_m.col(owner);
     spheres.velocity_m_per_s.col(s) = bodies.velocity_m_per_s.col(owner);
-  }
+  });
+}
+
+void Simulation::Impl::update_lists() {
+  if (needs_rebuild()) rebuild_contacts();
 }
 
 bool Simulation::Impl::escaped(Eigen::Index body, bool& past_end) const {
@@ -76,14 +90,26 @@ bool Simulation::Impl::escaped(Eigen::Index body, bool& past_end) const {
 }
 
 void Simulation::Impl::remove_escaped() {
-  // Most steps lose nothing: look first, and list the bodies that stay only when one leaves.
-  Eigen::Index first_leaving = 0;
-  bool past_end = false;
-  while (first_leaving < bodies.size() && !escaped(first_leaving, past_end)) ++first_leaving;
-  if (first_leaving == bodies.size()) return;
+  // Most steps lose nothing: look first (each chunk for its first leaver), and list the bodies
+  // that stay only when one leaves.
+  const Eigen::Index n = bodies.size();
+  std::vector<Eigen::Index> first_in_chunk(static_cast<std::size_t>(std::max(1, team)), n);
+  const int chunks = parallel_chunks(team, n, [&](int chunk, std::int64_t begin, std::int64_t end) {
+    bool past_end = false;
+    for (std::int64_t i = begin; i < end; ++i) {
+      if (escaped(i, past_end)) {
+        first_in_chunk[chunk] = i;
+        return;
+      }
+    }
+  });
+  const Eigen::Index first_leaving =
+      *std::min_element(first_in_chunk.begin(), first_in_chunk.begin() + chunks);
+  if (first_leaving == n) return;
   std::vector<std::int32_t> kept(first_leaving);
   std::iota(kept.begin(), kept.end(), 0);
-  for (Eigen::Index i = first_leaving; i < bodies.size(); ++i) {
+  bool past_end = false;
+  for (Eigen::Index i = first_leaving; i < n; ++i) {
     if (escaped(i, past_end)) {
       ++(past_end ? removed_past_end : removed_outside);
     } else {
@@ -94,25 +120,22 @@ void Simulation::Impl::remove_escaped() {
 }
 
 void Simulation::Impl::reorder_bodies(const std::vector<std::int32_t>& order) {
-  BodyArrays next = bodies.select(order);
   std::vector<std::int32_t> sphere_order;  // old index of each sphere, in the new order
-  std::vector<std::int32_t> owner;
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const std::int32_t first = next.first_sphere[k];
-    next.first_sphere[k] = static_cast<std::int32_t>(sphere_order.size());
-    for (std::int32_t s = first; s < first + next.sphere_count[k]; ++s) {
+  for (const std::int32_t body : order) {
+    const std::int32_t first = bodies.first_sphere[body];
+    for (std::int32_t s = first; s < first + bodies.sphere_count[body]; ++s)
       sphere_order.push_back(s);
-      owner.push_back(static_cast<std::int32_t>(k));
-    }
   }
-  std::vector<std::int32_t> material(sphere_order.size());
-  for (std::size_t s = 0; s < sphere_order.size(); ++s)
-    material[s] = spheres.material[sphere_order[s]];
-  spheres.radius_m = Eigen::VectorXd(spheres.radius_m(sphere_order));
-  spheres.owner = std::move(owner);
-  spheres.material = std::move(material);
-  bodies = std::move(next);
-  resize_sphere_work();
+  select_fields(bodies, order);
+  select_fields(spheres, sphere_order);
+  std::int32_t next_sphere = 0;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    bodies.first_sphere[k] = next_sphere;
+    for (std::int32_t s = next_sphere; s < next_sphere + bodies.sphere_count[k]; ++s) {
+      spheres.owner[s] = static_cast<std::int32_t>(k);
+    }
+    next_sphere += bodies.sphere_count[k];
+  }
   // Sphere indices changed: the lists must be rebuilt before the next force evaluation.
   lists_stale = true;
 }
@@ -126,12 +149,12 @@ void Simulation::Impl::fail(const std::string& what, std::int64_t body) {
 }
 
 void Simulation::Impl::check_overlap() {
-  if (max_overlap_ratio > config.guards.max_overlap_ratio) {
+  if (contacts.max_overlap_ratio > config.guards.max_overlap_ratio) {
     std::ostringstream what;
-    what << "overlap of " << max_overlap_ratio * 100.0 << "% of the radius exceeds the bound of "
-         << config.guards.max_overlap_ratio * 100.0
+    what << "overlap of " << contacts.max_overlap_ratio * 100.0
+         << "% of the radius exceeds the bound of " << config.guards.max_overlap_ratio * 100.0
          << "%: contacts too soft (temperature near T_m?) or time step too large";
-    fail(what.str(), max_overlap_body);
+    fail(what.str(), bodies.id[spheres.owner[contacts.max_overlap_sphere]]);
   }
 }
 
@@ -153,9 +176,9 @@ void Simulation::Impl::check_state() {
 }
 
 Phase Simulation::Impl::phase() const {
-  if (!config.blade) return Phase::kRun;
-  if (time_s < config.blade->start_time_s) return Phase::kSettle;
-  return blade_x_m < config.blade->stop_x_m ? Phase::kSpread : Phase::kRelax;
+  if (!blade) return Phase::kRun;
+  if (!blade->started(time_s)) return Phase::kSettle;
+  return blade->stopped() ? Phase::kRelax : Phase::kSpread;
 }
 
 }  // namespace powderdem

@@ -1,9 +1,12 @@
 #pragma once
-// Byte-for-byte comparison of particle state, for restart and re-ordering tests.
+// Byte-for-byte comparison of particle state, for restart, re-ordering and thread-count tests.
+// It walks the arrays' field registry, so a new field is compared without editing this file.
 
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include "powderdem/state.hpp"
 
@@ -14,23 +17,38 @@ bool bitwise_equal(const Dense& x, const Dense& y) {
   return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(*x.data()) * x.size()) == 0;
 }
 
+// Every field of two BodyArrays or SphereArrays (work arrays too, unless `state_only`), byte for
+// byte; a failure names the fields that differ.
+template <class Arrays>
+::testing::AssertionResult identical_fields(const Arrays& x, const Arrays& y,
+                                            bool state_only = false) {
+  struct Bytes {
+    std::string name;
+    std::pair<const void*, std::size_t> bytes;
+  };
+  auto collect = [state_only](const Arrays& arrays) {
+    std::vector<Bytes> out;
+    arrays.for_each_field([&](std::string_view name, FieldRole role, const auto& field) {
+      if (!state_only || role == FieldRole::kState)
+        out.push_back({std::string(name), fields::bytes(field)});
+    });
+    return out;
+  };
+  const std::vector<Bytes> a = collect(x);
+  const std::vector<Bytes> b = collect(y);
+  std::string differing;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const bool same = a[k].bytes.second == b[k].bytes.second &&
+                      std::memcmp(a[k].bytes.first, b[k].bytes.first, a[k].bytes.second) == 0;
+    if (!same) differing += (differing.empty() ? "" : ", ") + a[k].name;
+  }
+  if (differing.empty()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "fields differ: " << differing;
+}
+
 // Every array of the bodies, byte for byte.
 inline ::testing::AssertionResult identical_bodies(const BodyArrays& x, const BodyArrays& y) {
-  const bool same =
-      x.id == y.id && x.population == y.population && x.first_sphere == y.first_sphere &&
-      x.sphere_count == y.sphere_count && bitwise_equal(x.position_m, y.position_m) &&
-      bitwise_equal(x.velocity_m_per_s, y.velocity_m_per_s) &&
-      bitwise_equal(x.angular_velocity_rad_per_s, y.angular_velocity_rad_per_s) &&
-      bitwise_equal(x.force_n, y.force_n) && bitwise_equal(x.torque_n_m, y.torque_n_m) &&
-      bitwise_equal(x.mass_kg, y.mass_kg) &&
-      bitwise_equal(x.moment_of_inertia_kg_m2, y.moment_of_inertia_kg_m2) &&
-      bitwise_equal(x.temperature_k, y.temperature_k);
-  if (same) return ::testing::AssertionSuccess();
-  if (x.position_m.size() != y.position_m.size())
-    return ::testing::AssertionFailure() << "different body counts";
-  return ::testing::AssertionFailure()
-         << "largest position difference " << (x.position_m - y.position_m).cwiseAbs().maxCoeff()
-         << " m";
+  return identical_fields(x, y);
 }
 
 }  // namespace powderdem::test

@@ -22,15 +22,16 @@ ContactGeometry geometry(double overlap, double closing = 0.0, double sliding = 
   return {Vector3::UnitZ(), overlap, Vector3(sliding, 0.0, -closing), kRadius, temperature};
 }
 
-const ContactSettings kSettings{1e-2, 1e-8};
+const ContactSettings kSettings{1e-2};
+constexpr double kDt = 1e-8;  // s
 
 TEST(ContactLaw, WithoutAdhesionIsTheDissipativeHertzLaw) {
   const PairParameters p = pa12_pair();
   const double xi = 4e-8, rate = 0.02;
   ContactHistory history;
   ContactResult out;
-  ASSERT_TRUE(
-      (ContactLaw<false, false, false>::evaluate(geometry(xi, rate), p, kSettings, history, out)));
+  ASSERT_TRUE((ContactLaw<false, false, false>::evaluate(geometry(xi, rate), p, kSettings, kDt,
+                                                         history, out)));
   const double rho = (4.0 / 3.0) * p.youngs_modulus_pa * std::sqrt(kRadius);
   const double expected =
       rho * std::pow(xi, 1.5) + 1.5 * p.dissipation_s * rho * std::sqrt(xi) * rate;
@@ -45,7 +46,7 @@ TEST(ContactLaw, ApartMeansNoContactAndClearsTheHistory) {
   ContactResult out;
   ContactHistory history{Vector3(1e-10, 0.0, 0.0), true};
   EXPECT_FALSE(
-      (ContactLaw<false, true, false>::evaluate(geometry(-1e-9), p, kSettings, history, out)));
+      (ContactLaw<false, true, false>::evaluate(geometry(-1e-9), p, kSettings, kDt, history, out)));
   EXPECT_FALSE(history.in_contact);
   EXPECT_EQ(history.spring_n, Vector3::Zero());
 }
@@ -56,7 +57,7 @@ template <class Law>
 void expect_marks_history_live() {
   ContactHistory history;
   ContactResult out;
-  ASSERT_TRUE(Law::evaluate(geometry(4e-8, 0.0, 1e-3), pa12_pair(), kSettings, history, out));
+  ASSERT_TRUE(Law::evaluate(geometry(4e-8, 0.0, 1e-3), pa12_pair(), kSettings, kDt, history, out));
   EXPECT_TRUE(history.in_contact) << "softening " << Law::softening << ", tangential "
                                   << Law::tangential << ", adhesion " << Law::adhesion;
 }
@@ -80,7 +81,7 @@ TEST(ContactLaw, SofteningScalesTheModulusWithTheMeanTemperature) {
     ContactHistory history;
     ContactResult out;
     EXPECT_TRUE((ContactLaw<true, false, false>::evaluate(geometry(xi, 0.0, 0.0, temperature), p,
-                                                          kSettings, history, out)));
+                                                          kSettings, kDt, history, out)));
     return out.normal_force_n;
   };
   const double cold = (4.0 / 3.0) * p.youngs_modulus_pa * std::sqrt(kRadius) * std::pow(xi, 1.5);
@@ -92,7 +93,7 @@ TEST(ContactLaw, SofteningScalesTheModulusWithTheMeanTemperature) {
   ContactHistory history;
   ContactResult out;
   ASSERT_TRUE((ContactLaw<false, false, false>::evaluate(geometry(xi, 0.0, 0.0, 900.0), p,
-                                                         kSettings, history, out)));
+                                                         kSettings, kDt, history, out)));
   EXPECT_TRUE(relatively_near(out.normal_force_n, cold, 1e-14));
 }
 
@@ -102,15 +103,14 @@ TEST(ContactLaw, MindlinSpringAndDashpotFollowThePaper) {
   ContactHistory history;
   ContactResult out;
   ASSERT_TRUE((ContactLaw<false, true, false>::evaluate(geometry(xi, 0.0, sliding), p, kSettings,
-                                                        history, out)));
+                                                        kDt, history, out)));
   // k_t = 8 G*_T sqrt(R* xi), G* = kappa E*/4; A_t sqrt(R* xi) with A_t = 2 A_n E*_T.
   const double a = std::sqrt(kRadius * xi);
   const double kappa = 2.0 * (1.0 - 0.4) / (2.0 - 0.4);
   const double stiffness = 8.0 * 0.25 * kappa * p.youngs_modulus_pa * a;
   const double damping = 2.0 * p.dissipation_s * p.youngs_modulus_pa * a;
-  EXPECT_TRUE(relatively_near(out.force_on_b_n.x(),
-                              -(stiffness * kSettings.dt_s + damping) * sliding, 1e-13));
-  EXPECT_TRUE(relatively_near(history.spring_n.x(), -stiffness * kSettings.dt_s * sliding, 1e-13));
+  EXPECT_TRUE(relatively_near(out.force_on_b_n.x(), -(stiffness * kDt + damping) * sliding, 1e-13));
+  EXPECT_TRUE(relatively_near(history.spring_n.x(), -stiffness * kDt * sliding, 1e-13));
 }
 
 TEST(ContactLaw, FrictionIsCappedAtMuTimesTheNormalForce) {
@@ -118,7 +118,7 @@ TEST(ContactLaw, FrictionIsCappedAtMuTimesTheNormalForce) {
   ContactHistory history;
   ContactResult out;
   ASSERT_TRUE((ContactLaw<false, true, false>::evaluate(geometry(4e-8, 0.0, 10.0), p, kSettings,
-                                                        history, out)));
+                                                        kDt, history, out)));
   EXPECT_TRUE(
       relatively_near(-out.force_on_b_n.x(), p.friction_coefficient * out.normal_force_n, 1e-14));
 }
@@ -129,15 +129,15 @@ TEST(ContactLaw, JkrContactFormsAtTouchAndLivesUntilTheBreakSeparation) {
   const double xi_t = jkr_break_separation(kRadius, gamma, p.youngs_modulus_pa);
   ContactResult out;
   ContactHistory history;
-  EXPECT_FALSE((ContactLaw<false, false, true>::evaluate(geometry(-1e-3 * xi_t), p, kSettings,
+  EXPECT_FALSE((ContactLaw<false, false, true>::evaluate(geometry(-1e-3 * xi_t), p, kSettings, kDt,
                                                          history, out)));
   ASSERT_TRUE(
-      (ContactLaw<false, false, true>::evaluate(geometry(0.0), p, kSettings, history, out)));
+      (ContactLaw<false, false, true>::evaluate(geometry(0.0), p, kSettings, kDt, history, out)));
   EXPECT_TRUE(relatively_near(out.normal_force_n, -8.0 / 3.0 * pi * gamma * kRadius, 1e-12));
-  EXPECT_TRUE((ContactLaw<false, false, true>::evaluate(geometry(-0.999 * xi_t), p, kSettings,
+  EXPECT_TRUE((ContactLaw<false, false, true>::evaluate(geometry(-0.999 * xi_t), p, kSettings, kDt,
                                                         history, out)));
   EXPECT_LT(out.normal_force_n, 0.0);
-  EXPECT_FALSE((ContactLaw<false, false, true>::evaluate(geometry(-1.001 * xi_t), p, kSettings,
+  EXPECT_FALSE((ContactLaw<false, false, true>::evaluate(geometry(-1.001 * xi_t), p, kSettings, kDt,
                                                          history, out)));
   EXPECT_FALSE(history.in_contact);
 }
@@ -148,8 +148,8 @@ TEST(ContactLaw, JkrViscousTermIsClampedButAdhesionStays) {
   const double xi = 1e-8;
   ContactResult out;
   ContactHistory history;
-  ASSERT_TRUE(
-      (ContactLaw<false, false, true>::evaluate(geometry(xi, -100.0), p, kSettings, history, out)));
+  ASSERT_TRUE((ContactLaw<false, false, true>::evaluate(geometry(xi, -100.0), p, kSettings, kDt,
+                                                        history, out)));
   const double a = jkr_contact_radius(xi, kRadius, jkr_adhesion_scale(gamma, p.youngs_modulus_pa));
   EXPECT_TRUE(relatively_near(
       out.normal_force_n, -4.0 * std::sqrt(pi * a * a * a * gamma * p.youngs_modulus_pa), 1e-14));
@@ -162,7 +162,7 @@ TEST(ContactLaw, JkrTendsToTheDissipativeHertzLawAsGammaVanishes) {
     p.surface_energy_j_per_m2 = gamma;
     ContactHistory history;
     ContactResult out;
-    EXPECT_TRUE(decltype(law)::evaluate(geometry(xi, rate), p, kSettings, history, out));
+    EXPECT_TRUE(decltype(law)::evaluate(geometry(xi, rate), p, kSettings, kDt, history, out));
     return out.normal_force_n;
   };
   const double hertz = force(ContactLaw<false, false, false>{}, 0.0);

@@ -7,6 +7,7 @@
 
 #include "io_test_support.hpp"
 #include "powderdem/io/run_file.hpp"
+#include "powderdem_test/state_compare.hpp"
 
 namespace powderdem::io {
 namespace {
@@ -36,21 +37,8 @@ bool same_bits(const Matrix& a, const Matrix& b) {
 }
 
 void expect_same_bodies(const Simulation& a, const Simulation& b) {
-  const BodyArrays& x = a.bodies();
-  const BodyArrays& y = b.bodies();
-  EXPECT_TRUE(same_bits(x.id, y.id));
-  EXPECT_TRUE(same_bits(x.population, y.population));
-  EXPECT_TRUE(same_bits(x.position_m, y.position_m));
-  EXPECT_TRUE(same_bits(x.velocity_m_per_s, y.velocity_m_per_s));
-  EXPECT_TRUE(same_bits(x.angular_velocity_rad_per_s, y.angular_velocity_rad_per_s));
-  EXPECT_TRUE(same_bits(x.force_n, y.force_n));
-  EXPECT_TRUE(same_bits(x.torque_n_m, y.torque_n_m));
-  EXPECT_TRUE(same_bits(x.mass_kg, y.mass_kg));
-  EXPECT_TRUE(same_bits(x.moment_of_inertia_kg_m2, y.moment_of_inertia_kg_m2));
-  EXPECT_TRUE(same_bits(x.temperature_k, y.temperature_k));
-  EXPECT_TRUE(same_bits(x.first_sphere, y.first_sphere));
-  EXPECT_TRUE(same_bits(x.sphere_count, y.sphere_count));
-  EXPECT_TRUE(same_bits(a.spheres().radius_m, b.spheres().radius_m));
+  EXPECT_TRUE(powderdem::test::identical_fields(a.bodies(), b.bodies()));
+  EXPECT_TRUE(powderdem::test::identical_fields(a.spheres(), b.spheres(), /*state_only=*/true));
   EXPECT_EQ(a.time_s(), b.time_s());
   EXPECT_EQ(a.step_index(), b.step_index());
 }

@@ -1,0 +1,20 @@
+#pragma once
+// What the insertions of a scene placed, and why each stopped.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace powderdem {
+
+struct InsertionReport {
+  struct Entry {
+    std::string kind;  // "random_box", "lattice", "explicit"
+    std::int64_t placed = 0;
+    double volume_m3 = 0.0;
+    std::string outcome;  // why it stopped
+  };
+  std::vector<Entry> entries;
+};
+
+}  // namespace powderdem
