@@ -1,0 +1,86 @@
+// Results do not depend on the thread count: a bed large enough for every parallel loop to split
+// (over 2,048 spheres and contacts), with the full PA12 law, walls, the moving blade, list
+// rebuilds, a re-sort and removal, gives the same bytes on one and on two threads.
+
+#include <gtest/gtest.h>
+
+#include "powderdem/errors.hpp"
+#include "powderdem/simulation.hpp"
+#include "powderdem_test/scene_builder.hpp"
+#include "powderdem_test/state_compare.hpp"
+
+namespace powderdem {
+namespace {
+
+constexpr std::int64_t kSteps = 400;
+
+SimulationConfig jostling_bed() {
+  test::SceneBuilder scene;
+  const double side = 0.48e-3;
+  scene.models(TangentialModel::kMindlin, AdhesionModel::kJkr, true)
+      .box(Vector3::Zero(), Vector3(side, side, 0.6e-3), false, true)
+      .gravity(Vector3(0.0, 0.0, -9.81))
+      .time_step(2e-8)
+      .substrate(443.0);
+  SimulationConfig& c = scene.config();
+  c.domain.removal_x_m = 0.44e-3;  // the fastest bodies near the far wall leave
+  Blade blade;
+  blade.start_x_m = 0.069e-3;
+  blade.gap_m = 60e-6;
+  blade.speed_m_per_s = 0.5;
+  c.blade = blade;
+  LatticeInsertion lattice;
+  lattice.region = {Vector3(0.07e-3, 0.0, 0.0), Vector3(side, side, 0.45e-3)};
+  lattice.spacing_m = 29.9e-6;
+  lattice.jitter_m = 0.2e-6;
+  lattice.velocity_amplitude_m_per_s = 0.2;
+  lattice.seed = 11;
+  c.insertions.push_back(lattice);
+  return scene.build();
+}
+
+struct Outcome {
+  BodyArrays bodies;
+  SphereArrays spheres;
+  Diagnostics diagnostics;
+};
+
+Outcome run_on(int threads) {
+  Simulation sim(jostling_bed());
+  sim.set_threads(threads);
+  sim.step(kSteps);
+  return {sim.bodies(), sim.spheres(), sim.diagnostics()};
+}
+
+TEST(ThreadCount, OneAndTwoThreadsGiveTheSameBits) {
+  const Outcome one = run_on(1);
+  const Outcome two = run_on(2);
+  // The scene exercises what it claims to.
+  ASSERT_GT(one.bodies.size(), 2048);
+  EXPECT_GT(one.diagnostics.contact_count, 2048);
+  EXPECT_GT(one.diagnostics.neighbor_rebuilds, 2);
+  EXPECT_GT(one.diagnostics.removed_past_end, 0);
+  EXPECT_NE(one.diagnostics.wall_loads.back().force_n.norm(), 0.0);  // the blade pushes
+
+  EXPECT_TRUE(test::identical_fields(one.bodies, two.bodies));
+  EXPECT_TRUE(test::identical_fields(one.spheres, two.spheres));
+  EXPECT_EQ(one.diagnostics.contact_count, two.diagnostics.contact_count);
+  EXPECT_EQ(one.diagnostics.max_overlap_ratio, two.diagnostics.max_overlap_ratio);
+  EXPECT_EQ(one.diagnostics.kinetic_energy_j, two.diagnostics.kinetic_energy_j);
+  EXPECT_EQ(one.diagnostics.removed_past_end, two.diagnostics.removed_past_end);
+  for (std::size_t w = 0; w < one.diagnostics.wall_loads.size(); ++w) {
+    EXPECT_TRUE(test::bitwise_equal(one.diagnostics.wall_loads[w].force_n,
+                                    two.diagnostics.wall_loads[w].force_n))
+        << one.diagnostics.wall_loads[w].name;
+  }
+}
+
+TEST(ThreadCount, RejectsANegativeCount) {
+  Simulation sim(jostling_bed());
+  EXPECT_THROW(sim.set_threads(-1), ConfigError);
+  sim.set_threads(0);
+  EXPECT_GE(sim.threads(), 1);
+}
+
+}  // namespace
+}  // namespace powderdem
