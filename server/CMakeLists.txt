@@ -1,31 +1,38 @@
 # powderdem_server: the server as a library (in-process Server for tests and benchmarks), and
-# powderdemd around it. Layers: protocol (envelope, status, validation), transport (sockets and
-# their threads), session (runs and their workers), handlers (one function per command).
+# powderdemd around it.
+#
+# Layers, bottom up; a file includes only from its own layer or those below it:
+#   protocol/   envelope, status, validation
+#   transport/  sockets and their framing, the publisher, CURVE/ZAP
+#   session/    runs: registry, workers, the run commands they answer, streams
+#   handlers/   the router's commands (server, lifecycle) and their dispatch
+#   root        router_loop, server, main
+# logging.hpp and the public headers (include/) hold no server logic and serve every layer.
 add_library(powderdem_server
   connection_file.cpp
   logging.cpp
+  router_loop.cpp
   server.cpp
   server_config.cpp
   handlers/dispatch.cpp
   handlers/lifecycle_handlers.cpp
-  handlers/run_handlers.cpp
-  handlers/scene_changes.cpp
   handlers/server_handlers.cpp
   protocol/envelope.cpp
   protocol/status.cpp
   protocol/validation.cpp
   session/conversions.cpp
   session/particle_selection.cpp
+  session/run_commands.cpp
   session/run_registry.cpp
   session/run_session.cpp
   session/run_worker.cpp
+  session/scene_changes.cpp
   session/step_target.cpp
   session/stream.cpp
   session/temperature_grid.cpp
   transport/curve_auth.cpp
   transport/frames.cpp
   transport/publisher.cpp
-  transport/router_loop.cpp
   transport/service_thread.cpp
 )
 target_include_directories(powderdem_server

@@ -9,9 +9,9 @@
 #include <zmq.hpp>
 
 #include "logging.hpp"
+#include "router_loop.hpp"
 #include "transport/curve_auth.hpp"
 #include "transport/publisher.hpp"
-#include "transport/router_loop.hpp"
 #include "transport/service_thread.hpp"
 
 namespace powderdem::server {

@@ -4,11 +4,11 @@
 #include <filesystem>
 
 #include "handlers/handlers.hpp"
-#include "handlers/scene_changes.hpp"
 #include "powderdem/errors.hpp"
 #include "powderdem/estimates.hpp"
 #include "protocol/status.hpp"
 #include "protocol/validation.hpp"
+#include "session/scene_changes.hpp"
 
 namespace powderdem::server {
 

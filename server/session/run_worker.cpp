@@ -1,8 +1,8 @@
 #include "session/run_worker.hpp"
 
-#include "handlers/run_handlers.hpp"
 #include "logging.hpp"
 #include "protocol/status.hpp"
+#include "session/run_commands.hpp"
 
 namespace powderdem::server {
 

@@ -13,6 +13,7 @@
 #include "powderdem/simulation.hpp"
 #include "powderdem/v1/stream.pb.h"
 #include "session/temperature_grid.hpp"
+#include "transport/frames.hpp"
 
 namespace powderdem::server {
 
@@ -38,12 +39,6 @@ class StreamSchedule {
  private:
   io::Cadence temperature_;  // never due until configured
   io::Cadence diagnostics_;
-};
-
-struct StreamMessage {
-  std::string topic;
-  std::string header;  // serialized FrameHeader
-  std::vector<std::string> payloads;
 };
 
 // Assigns per-topic sequence numbers (0, 1, 2, ...) and builds the frames of one run.

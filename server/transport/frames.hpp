@@ -9,9 +9,14 @@
 
 #include <zmq.hpp>
 
-#include "session/stream.hpp"
-
 namespace powderdem::server {
+
+// Built by a run (session/stream.hpp); sent here as one multipart message.
+struct StreamMessage {
+  std::string topic;
+  std::string header;  // serialized FrameHeader
+  std::vector<std::string> payloads;
+};
 
 // The envelope frames, then `body`. Blocks only as the socket's high-water mark makes it.
 void send_reply_frames(zmq::socket_t& socket, std::span<const std::string> envelope,

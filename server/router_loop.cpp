@@ -1,4 +1,4 @@
-#include "transport/router_loop.hpp"
+#include "router_loop.hpp"
 
 #include <limits>
 

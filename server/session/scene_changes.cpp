@@ -1,4 +1,4 @@
-#include "handlers/scene_changes.hpp"
+#include "session/scene_changes.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,11 +1,11 @@
-#include "handlers/run_handlers.hpp"
+#include "session/run_commands.hpp"
 
-#include "handlers/scene_changes.hpp"
 #include "powderdem/errors.hpp"
 #include "protocol/status.hpp"
 #include "protocol/validation.hpp"
 #include "session/conversions.hpp"
 #include "session/particle_selection.hpp"
+#include "session/scene_changes.hpp"
 #include "session/temperature_grid.hpp"
 
 namespace powderdem::server {
