@@ -1,9 +1,11 @@
 // powderdem: run or check a scene from the command line.
 //
 //   powderdem run SCENE.json --out RUN.h5 [--set field.path=value]... [--checkpoint CKPT.h5]
-//   powderdem run --restart CKPT.h5 --out RUN.h5 [--set ...] [--checkpoint CKPT2.h5]
+//                 [--threads N]
+//   powderdem run --restart CKPT.h5 --out RUN.h5 [--set ...] [--checkpoint CKPT2.h5] [--threads N]
 //   powderdem validate SCENE.json [--set field.path=value]...
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -30,10 +32,16 @@ using Clock = std::chrono::steady_clock;
 constexpr const char* kUsage =
     "usage:\n"
     "  powderdem run SCENE.json --out RUN.h5 [--set field.path=value]... [--checkpoint CKPT.h5]\n"
-    "  powderdem run --restart CKPT.h5 --out RUN.h5 [--set field.path=value]... [--checkpoint "
-    "CKPT.h5]\n"
+    "                [--threads N] [--quiet]\n"
+    "  powderdem run --restart CKPT.h5 --out RUN.h5 [--set field.path=value]...\n"
+    "                [--checkpoint CKPT.h5] [--threads N] [--quiet]\n"
     "  powderdem validate SCENE.json [--set field.path=value]...\n"
-    "SCENE may also name a bundled scene (e.g. 'settle', 'spread-spheres').\n";
+    "SCENE may also name a bundled scene (e.g. 'settle', 'spread-spheres').\n"
+    "--threads N: threads for the run's passes (the results are the same for any N); 0, the\n"
+    "default, takes OMP_NUM_THREADS, else every core.\n";
+
+// More threads than any machine has cores is a typo, not a request.
+constexpr int kMaxThreads = 1024;
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -46,8 +54,20 @@ struct Arguments {
   std::string restart;
   std::string checkpoint;
   std::vector<std::string> assignments;
+  int threads = 0;  // 0: max_threads()
   bool quiet = false;
 };
+
+int parse_threads(const std::string& text) {
+  int threads = -1;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), threads);
+  if (error != std::errc() || end != text.data() + text.size() || threads < 0 ||
+      threads > kMaxThreads) {
+    throw UsageError("--threads takes 0 (all cores) or a thread count up to " +
+                     std::to_string(kMaxThreads) + ", not '" + text + "'");
+  }
+  return threads;
+}
 
 Arguments parse_arguments(int argc, char** argv) {
   if (argc < 2) throw UsageError("missing command");
@@ -69,6 +89,8 @@ Arguments parse_arguments(int argc, char** argv) {
       a.restart = value();
     } else if (arg == "--checkpoint") {
       a.checkpoint = value();
+    } else if (arg == "--threads") {
+      a.threads = parse_threads(value());
     } else if (arg == "--quiet") {
       a.quiet = true;
     } else if (!arg.starts_with("--") && a.scene.empty()) {
@@ -200,13 +222,15 @@ int run(const Arguments& args) {
 
   Simulation sim = restart ? Simulation(saved_config, restart->state) : Simulation(resolved.config);
   if (restart) sim.update_parameters(resolved.config);
+  sim.set_threads(args.threads);
   for (const InsertionReport::Entry& e : sim.insertion_report().entries) {
     std::fprintf(stderr, "inserted %lld particles (%s, %.4g mm^3): %s\n",
                  static_cast<long long>(e.placed), e.kind.c_str(), e.volume_m3 * 1e9,
                  e.outcome.c_str());
   }
-  std::fprintf(stderr, "dt = %.4g s, %lld bodies, end time %.4g s\n", sim.dt_s(),
-               static_cast<long long>(sim.bodies().size()), sim.config().end_time_s);
+  std::fprintf(stderr, "dt = %.4g s, %lld bodies, end time %.4g s, %d thread%s\n", sim.dt_s(),
+               static_cast<long long>(sim.bodies().size()), sim.config().end_time_s, sim.threads(),
+               sim.threads() == 1 ? "" : "s");
 
   io::RunFile file(args.out, scene_json);
   io::OutputRecorder recorder(file, resolved.output);

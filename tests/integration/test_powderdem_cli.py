@@ -33,8 +33,10 @@ class PowderdemCliTest(unittest.TestCase):
         self.addCleanup(temporary.cleanup)
         self.dir = Path(temporary.name)
 
-    def powderdem(self, *args: str, status: int = 0) -> subprocess.CompletedProcess:
-        result = subprocess.run([binary(), *args], capture_output=True, text=True, timeout=120)
+    def powderdem(self, *args: str, status: int = 0,
+                  environment: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+        result = subprocess.run([binary(), *args], capture_output=True, text=True, timeout=120,
+                                env={**os.environ, **(environment or {})})
         self.assertEqual(result.returncode, status, f"powderdem {' '.join(args)}:\n{result.stderr}")
         return result
 
@@ -107,6 +109,32 @@ class PowderdemCliTest(unittest.TestCase):
         self.assertEqual(t_whole, t_second)
         self.assertEqual(x_whole.tobytes(), x_second.tobytes())
         self.assertEqual(v_whole.tobytes(), v_second.tobytes())
+
+    def test_threads_default_to_omp_num_threads_and_change_no_result(self) -> None:
+        scene = self.scene_file(small_scenes.settle(end_time_s=1.0))
+        runs = {}
+        for threads in ("1", "3", None):
+            out = self.dir / f"threads-{threads}.h5"
+            options = ("--threads", threads) if threads else ()
+            err = self.powderdem("run", scene, "--out", str(out), "--set", "end_time_s=3e-4",
+                                 *options, environment={"OMP_NUM_THREADS": "2"}).stderr
+            runs[threads] = out
+            expected = {"1": "1 thread\n", "3": "3 threads\n", None: "2 threads\n"}[threads]
+            self.assertIn(f"end time 0.0003 s, {expected}", err)
+        with h5py.File(runs["1"], "r") as one, h5py.File(runs["3"], "r") as three:
+            last = sorted(one["snapshots"].keys())[-1]
+            self.assertEqual(one["snapshots"][last]["position"][:].tobytes(),
+                             three["snapshots"][last]["position"][:].tobytes())
+
+    def test_bad_thread_counts_are_refused_with_the_limit(self) -> None:
+        for bad in ("-1", "two", "1025", "2.5"):
+            err = self.powderdem("run", "settle", "--out", str(self.dir / "no.h5"),
+                                 "--threads", bad, status=2).stderr
+            self.assertIn(f"--threads takes 0 (all cores) or a thread count up to 1024, not '{bad}'",
+                          err)
+        self.assertFalse((self.dir / "no.h5").exists())
+        self.assertIn("--threads needs a value",
+                      self.powderdem("run", "settle", "--out", "x.h5", "--threads", status=2).stderr)
 
 
 if __name__ == "__main__":
