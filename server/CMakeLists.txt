@@ -21,6 +21,7 @@ add_library(powderdem_server
   protocol/status.cpp
   protocol/validation.cpp
   session/conversions.cpp
+  session/core_share.cpp
   session/particle_selection.cpp
   session/run_commands.cpp
   session/run_registry.cpp

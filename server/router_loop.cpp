@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "logging.hpp"
+#include "powderdem/parallel.hpp"
 #include "protocol/envelope.hpp"
 #include "protocol/status.hpp"
 #include "transport/endpoints.hpp"
@@ -23,7 +24,8 @@ RouterLoop::RouterLoop(zmq::context_t& context, zmq::socket_t requests, const Se
       replies_(context, zmq::socket_type::pull),
       max_message_bytes_(config.max_message_bytes),
       logger_(logger),
-      environment_{context, data_dir, config.max_particles, logger},
+      environment_{context, data_dir, config.max_particles, logger,
+                   CoreShare(max_threads(), config.max_threads_per_run)},
       registry_(environment_, config.max_runs),
       services_{config, data_dir, registry_} {
   replies_.set(zmq::sockopt::rcvhwm, 0);

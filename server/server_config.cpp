@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <limits>
+#include <optional>
 
 namespace powderdem::server {
 
@@ -12,10 +13,12 @@ const char* const kUsage =
     "  powderdemd --data-dir DIR [--bind ENDPOINT] [--pub ENDPOINT] [--max-runs N]\n"
     "             [--max-particles N] [--max-message-bytes SIZE] [--allow-shutdown]\n"
     "             [--curve-secret-key FILE --curve-public-key FILE --curve-allowed-clients FILE]\n"
-    "             [--log-level debug|info|warn|error] [--scene-dir DIR]\n"
+    "             [--log-level debug|info|warn|error] [--scene-dir DIR] [--threads N]\n"
     "  powderdemd keygen OUT_PREFIX     writes OUT_PREFIX.public and OUT_PREFIX.secret (Z85)\n"
     "defaults: --bind tcp://127.0.0.1:5555 --pub tcp://127.0.0.1:5556 --max-runs 4\n"
     "          --max-particles 200000 --max-message-bytes 64MiB; port '*' picks a free port.\n"
+    "Each stepping run gets an even share of the cores (OMP_NUM_THREADS, else all), at least\n"
+    "one thread; --threads N caps it at N threads per run (0, the default: no cap).\n"
     "The endpoints actually bound are written to DIR/connection.json. Binding beyond loopback\n"
     "needs the three --curve-* files. docs/protocol.md describes the protocol.\n";
 
@@ -39,14 +42,33 @@ LogLevel parse_log_level(std::string_view text) {
   throw UsageError("--log-level takes debug, info, warn or error, not '" + std::string(text) + "'");
 }
 
-std::int64_t parse_positive(std::string_view option, std::string_view text) {
+// More threads than any machine has cores is a typo, not a request.
+constexpr std::int64_t kMaxThreadsPerRun = 1024;
+
+// The whole of `text` as an integer, or nullopt.
+std::optional<std::int64_t> parse_integer(std::string_view text) {
   std::int64_t value = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size() || value <= 0) {
+  if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return value;
+}
+
+std::int64_t parse_positive(std::string_view option, std::string_view text) {
+  const std::optional<std::int64_t> value = parse_integer(text);
+  if (!value || *value <= 0) {
     throw UsageError(std::string(option) + " takes a positive integer, not '" + std::string(text) +
                      "'");
   }
-  return value;
+  return *value;
+}
+
+int parse_thread_cap(std::string_view option, std::string_view text) {
+  const std::optional<std::int64_t> value = parse_integer(text);
+  if (!value || *value < 0 || *value > kMaxThreadsPerRun) {
+    throw UsageError(std::string(option) + " takes 0 (no cap) or a thread count up to " +
+                     std::to_string(kMaxThreadsPerRun) + ", not '" + std::string(text) + "'");
+  }
+  return static_cast<int>(*value);
 }
 
 }  // namespace
@@ -101,6 +123,8 @@ ServerConfig parse_server_arguments(std::span<const std::string_view> args) {
       config.log_level = parse_log_level(value());
     } else if (option == "--scene-dir") {
       config.scene_dir = value();
+    } else if (option == "--threads") {
+      config.max_threads_per_run = parse_thread_cap(option, value());
     } else {
       throw UsageError("unexpected argument '" + std::string(option) + "'");
     }

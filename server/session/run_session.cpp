@@ -52,6 +52,7 @@ RunSession::RunSession(RunEnvironment& environment, std::string run_id, RunStatu
     : environment_(environment),
       run_id_(std::move(run_id)),
       status_(status),
+      stepping_slot_(environment.cores),
       run_dir_(environment.data_dir / "runs" / run_id_),
       replies_(environment.context, zmq::socket_type::push),
       frames_(environment.context, zmq::socket_type::push),
@@ -113,6 +114,14 @@ void RunSession::open(RunLaunch& launch) {
   this->reply(launch.request, std::move(reply));
 }
 
+void RunSession::set_state(v1::RunState state) {
+  state_ = state;
+  stepping_slot_.hold(stepping());
+  if (stepping()) take_core_share();
+}
+
+void RunSession::take_core_share() { sim_->set_threads(environment_.cores.threads_per_run()); }
+
 void RunSession::start_output(const OutputSettings& output, const std::string& created) {
   fs::create_directories(run_dir_);
   try {
@@ -128,7 +137,7 @@ void RunSession::start_output(const OutputSettings& output, const std::string& c
     throw;
   }
   phase_ = sim_->phase();
-  state_ = sim_->finished() ? v1::RUN_STATE_FINISHED : v1::RUN_STATE_IDLE;
+  set_state(sim_->finished() ? v1::RUN_STATE_FINISHED : v1::RUN_STATE_IDLE);
   stream_schedule_.configure(stream_settings_, sim_->time_s());
   environment_.logger.info("run " + run_id_ + " created: " + created);
   announce("created", created);
@@ -165,6 +174,8 @@ std::optional<Clock::time_point> RunSession::deadline() const {
 }
 
 void RunSession::advance() {
+  // Runs that started or stopped stepping since the last chunk change this run's share.
+  take_core_share();
   const std::int64_t steps = std::min(
       {chunk_steps_, target_->steps_left(*sim_), steps_until_time(*sim_, sim_->config().end_time_s),
        recorder_->steps_until_due(*sim_), stream_schedule_.steps_until_due(*sim_)});
@@ -229,6 +240,7 @@ v1::RunInfo RunSession::info() const {
     info.set_end_time_s(sim_->config().end_time_s);
     info.set_phase(std::string(phase_name(sim_->phase())));
     info.set_body_count(sim_->bodies().size());
+    if (stepping()) info.set_threads(sim_->threads());
   }
   return info;
 }
@@ -259,7 +271,7 @@ std::optional<v1::Reply> RunSession::start_stepping(StepTarget target, bool wait
     }
     return step_reply(true);
   }
-  state_ = v1::RUN_STATE_STEPPING;
+  set_state(v1::RUN_STATE_STEPPING);
   target_ = std::move(target);
   update_status();
   if (wait) {
@@ -283,7 +295,7 @@ v1::RunInfo RunSession::set_paused(bool paused) {
                  std::string("only a stepping or paused run can ") + (paused ? "pause" : "resume") +
                      "; this one is " + v1::RunState_Name(state_));
   }
-  state_ = paused ? v1::RUN_STATE_PAUSED : v1::RUN_STATE_STEPPING;
+  set_state(paused ? v1::RUN_STATE_PAUSED : v1::RUN_STATE_STEPPING);
   return info();
 }
 
@@ -337,7 +349,7 @@ void RunSession::settle_state() {
   if (sim_->finished()) {
     if (state_ == v1::RUN_STATE_FINISHED) return;
     const bool reached = target_ && target_->reached(*sim_);
-    state_ = v1::RUN_STATE_FINISHED;
+    set_state(v1::RUN_STATE_FINISHED);
     target_.reset();
     try {
       with_io([&] { recorder_->finish(*sim_); });
@@ -350,16 +362,16 @@ void RunSession::settle_state() {
     answer_waiter(reached, v1::STATUS_CODE_OK, "");
     return;
   }
-  if (state_ == v1::RUN_STATE_FINISHED) state_ = v1::RUN_STATE_IDLE;  // the end time was raised
+  if (state_ == v1::RUN_STATE_FINISHED) set_state(v1::RUN_STATE_IDLE);  // the end time was raised
   if (state_ == v1::RUN_STATE_STEPPING && target_->reached(*sim_)) {
-    state_ = v1::RUN_STATE_IDLE;
+    set_state(v1::RUN_STATE_IDLE);
     target_.reset();
     answer_waiter(true, v1::STATUS_CODE_OK, "");
   }
 }
 
 void RunSession::fail(const std::string& diagnostic) {
-  state_ = v1::RUN_STATE_FAILED;
+  set_state(v1::RUN_STATE_FAILED);
   failure_ = diagnostic;
   target_.reset();
   environment_.logger.warn("run " + run_id_ + " failed: " + diagnostic);

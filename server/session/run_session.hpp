@@ -20,6 +20,7 @@
 #include "powderdem/simulation.hpp"
 #include "powderdem/v1/service.pb.h"
 #include "protocol/envelope.hpp"
+#include "session/core_share.hpp"
 #include "session/step_target.hpp"
 #include "session/stream.hpp"
 
@@ -33,6 +34,7 @@ struct RunEnvironment {
   std::filesystem::path data_dir;  // canonical
   std::int64_t max_particles;
   Logger& logger;
+  CoreShare cores;
 };
 
 struct SceneSource {
@@ -116,6 +118,9 @@ class RunSession {
     std::optional<std::chrono::steady_clock::time_point> deadline;
   };
 
+  // Every change of state_ goes through here, so that the core share counts the stepping runs.
+  void set_state(v1::RunState state);
+  void take_core_share();
   void start_output(const OutputSettings& output, const std::string& created);
   void release_output();  // closes the output file's HDF5 handles, under the I/O lock
   void settle_state();    // after steps or a parameter change: finished, target reached
@@ -132,6 +137,7 @@ class RunSession {
   RunEnvironment& environment_;
   std::string run_id_;
   RunStatus& status_;
+  SteppingSlot stepping_slot_;
   std::filesystem::path run_dir_;
   zmq::socket_t replies_;
   zmq::socket_t frames_;

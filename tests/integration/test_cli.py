@@ -102,9 +102,9 @@ class CliTest(ServerTestCase):
 
     def test_step_no_wait_pause_checkpoint_restore_delete(self):
         self.cli("create", str(self.settle_file), "--run-id", "long")
-        self.assertIn(
-            "STEPPING", self.cli("step", "long", "--steps", "100000000", "--no-wait").stdout
-        )
+        stepping = self.cli("step", "long", "--steps", "100000000", "--no-wait").stdout
+        self.assertIn("STEPPING", stepping)
+        self.assertRegex(stepping, r"threads [1-9]", "a stepping run shows its thread count")
         self.assertIn("PAUSED", self.cli("pause", "long").stdout)
         path = self.cli("checkpoint", "long", "cp1").stdout.split()[0]
         self.assertIn("cp1", path)

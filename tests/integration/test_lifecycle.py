@@ -3,8 +3,10 @@ create, step, query during a step, change a parameter and see it in the physics,
 restore with bitwise-identical continuation, delete, shut down."""
 
 import math
+import os
 import time
 import unittest
+from unittest import mock
 
 import numpy as np
 
@@ -120,6 +122,34 @@ class QueryDuringStepTest(ServerTestCase):
         with self.assertRaises(powderdem.FailedPrecondition):
             self.client.step(run.run_id, 10)
         self.client.pause(run.run_id)
+
+
+class CoreShareTest(ServerTestCase):
+    """Four cores (OMP_NUM_THREADS) and --threads 3: one stepping run takes 3 threads, two take
+    2 each, and a run that stops stepping hands its share back."""
+
+    server_options = {"threads": 3}
+
+    def setUp(self):
+        cores = mock.patch.dict(os.environ, {"OMP_NUM_THREADS": "4"})
+        cores.start()
+        self.addCleanup(cores.stop)
+        super().setUp()
+
+    def threads(self, run_id):
+        return self.client.query(run_id).run.threads
+
+    def test_stepping_runs_share_the_cores(self):
+        first = self.client.create_run(small_scenes.settle())
+        second = self.client.create_run(small_scenes.settle())
+        self.assertEqual(first.threads, 0, "an idle run holds no threads")
+        self.assertEqual(self.client.step(first.run_id, LONG_STEP, wait=False).run.threads, 3)
+        self.assertEqual(self.client.step(second.run_id, LONG_STEP, wait=False).run.threads, 2)
+        poll_until(lambda: self.threads(first.run_id) == 2, 10, what="the first run's share")
+        self.client.pause(second.run_id)
+        self.assertEqual(self.threads(second.run_id), 0)
+        poll_until(lambda: self.threads(first.run_id) == 3, 10, what="the share handed back")
+        self.client.pause(first.run_id)
 
 
 class ParameterTest(ServerTestCase):

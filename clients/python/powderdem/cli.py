@@ -235,12 +235,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def format_run(run: RunInfo) -> str:
-    """One line for a run: state, phase, time, step, bodies, rate and output file."""
+    """One line for a run: state, phase, time, step, bodies, threads (while stepping), rate and
+    output file."""
     failure = f"  failure: {run.failure}" if run.failure else ""
+    threads = f"threads {run.threads}  " if run.threads else ""
     return (
         f"{run.run_id}  {run.state:<9} {run.phase or '-':<7} "
         f"t = {run.time_s:.6g} / {run.end_time_s:.6g} s  "
-        f"step {run.step}  bodies {run.body_count}  {run.steps_per_second:.0f} steps/s  "
+        f"step {run.step}  bodies {run.body_count}  {threads}{run.steps_per_second:.0f} steps/s  "
         f"{run.output_file}{failure}"
     )
 

@@ -69,6 +69,7 @@ class LocalServer:
         curve_public_key: Optional[PathLike] = None,
         curve_allowed_clients: Optional[PathLike] = None,
         scene_dir: Optional[PathLike] = None,
+        threads: Optional[int] = None,
         bind: str = LOOPBACK_ANY_PORT,
         pub: str = LOOPBACK_ANY_PORT,
     ) -> None:
@@ -87,6 +88,7 @@ class LocalServer:
             "--curve-public-key": curve_public_key,
             "--curve-allowed-clients": curve_allowed_clients,
             "--scene-dir": scene_dir,
+            "--threads": threads,
         }
         self.args = [self.binary, "--bind", bind, "--pub", pub, "--data-dir", str(self.data_dir)]
         for flag, value in options.items():

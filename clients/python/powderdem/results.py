@@ -54,6 +54,7 @@ class RunInfo:
     failure: str
     output_file: str
     steps_per_second: float
+    threads: int  # its share of the server's cores while STEPPING; 0 otherwise
 
     @classmethod
     def from_proto(cls, message: service_pb2.RunInfo) -> "RunInfo":

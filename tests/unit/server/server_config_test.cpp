@@ -13,7 +13,7 @@ TEST(ServerConfig, ParsesEveryOption) {
   const ServerConfig c =
       parse({"--bind", "tcp://127.0.0.1:*", "--pub", "ipc:///tmp/s", "--data-dir", "/d",
              "--max-runs", "2", "--max-particles", "5000", "--max-message-bytes", "1MiB",
-             "--allow-shutdown", "--log-level", "debug", "--scene-dir", "/s"});
+             "--allow-shutdown", "--log-level", "debug", "--scene-dir", "/s", "--threads", "3"});
   EXPECT_EQ(c.bind_endpoint, "tcp://127.0.0.1:*");
   EXPECT_EQ(c.pub_endpoint, "ipc:///tmp/s");
   EXPECT_EQ(c.data_dir, "/d");
@@ -23,6 +23,7 @@ TEST(ServerConfig, ParsesEveryOption) {
   EXPECT_TRUE(c.allow_shutdown);
   EXPECT_EQ(c.log_level, LogLevel::kDebug);
   EXPECT_EQ(c.scene_dir, "/s");
+  EXPECT_EQ(c.max_threads_per_run, 3);
   EXPECT_FALSE(c.curve_enabled());
 }
 
@@ -33,6 +34,7 @@ TEST(ServerConfig, DefaultsAreLoopbackAndBounded) {
   EXPECT_EQ(c.max_runs, 4u);
   EXPECT_EQ(c.max_particles, 200'000);
   EXPECT_EQ(c.max_message_bytes, 64u << 20);
+  EXPECT_EQ(c.max_threads_per_run, 0);  // no cap
   EXPECT_FALSE(c.allow_shutdown);
   EXPECT_NO_THROW(validate_server_config(c));
 }
@@ -44,6 +46,21 @@ TEST(ServerConfig, BadArgumentsAreUsageErrors) {
   EXPECT_THROW(parse({"--max-runs", "3x"}), UsageError);
   EXPECT_THROW(parse({"--log-level", "loud"}), UsageError);
   EXPECT_THROW(validate_server_config(parse({})), UsageError);  // no data dir
+}
+
+TEST(ServerConfig, ThreadCapIsZeroOrABoundedCount) {
+  EXPECT_EQ(parse({"--threads", "0"}).max_threads_per_run, 0);
+  EXPECT_EQ(parse({"--threads", "1024"}).max_threads_per_run, 1024);
+  for (const std::string_view bad : {"-1", "1025", "4x", "", "99999999999999999999"}) {
+    try {
+      parse({"--threads", bad});
+      ADD_FAILURE() << "--threads " << bad << " was accepted";
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("--threads"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("1024"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(parse({"--threads"}), UsageError);
 }
 
 TEST(ServerConfig, ByteSizes) {

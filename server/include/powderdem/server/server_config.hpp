@@ -21,6 +21,7 @@ struct ServerConfig {
   std::size_t max_runs = 4;
   std::int64_t max_particles = 200'000;
   std::size_t max_message_bytes = 64u << 20;
+  int max_threads_per_run = 0;  // 0: no cap; the cores are shared between the stepping runs
   bool allow_shutdown = false;
   // CURVE: all three or none.
   std::filesystem::path curve_secret_key_file;
