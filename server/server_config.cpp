@@ -6,6 +6,8 @@
 #include <limits>
 #include <optional>
 
+#include "powderdem/parallel.hpp"
+
 namespace powderdem::server {
 
 const char* const kUsage =
@@ -42,9 +44,6 @@ LogLevel parse_log_level(std::string_view text) {
   throw UsageError("--log-level takes debug, info, warn or error, not '" + std::string(text) + "'");
 }
 
-// More threads than any machine has cores is a typo, not a request.
-constexpr std::int64_t kMaxThreadsPerRun = 1024;
-
 // The whole of `text` as an integer, or nullopt.
 std::optional<std::int64_t> parse_integer(std::string_view text) {
   std::int64_t value = 0;
@@ -64,9 +63,9 @@ std::int64_t parse_positive(std::string_view option, std::string_view text) {
 
 int parse_thread_cap(std::string_view option, std::string_view text) {
   const std::optional<std::int64_t> value = parse_integer(text);
-  if (!value || *value < 0 || *value > kMaxThreadsPerRun) {
+  if (!value || *value < 0 || *value > kMaxThreads) {
     throw UsageError(std::string(option) + " takes 0 (no cap) or a thread count up to " +
-                     std::to_string(kMaxThreadsPerRun) + ", not '" + std::string(text) + "'");
+                     std::to_string(kMaxThreads) + ", not '" + std::string(text) + "'");
   }
   return static_cast<int>(*value);
 }

@@ -21,6 +21,7 @@
 #include "powderdem/io/checkpoint.hpp"
 #include "powderdem/io/output_schedule.hpp"
 #include "powderdem/io/run_file.hpp"
+#include "powderdem/parallel.hpp"
 #include "powderdem/scene/scene.hpp"
 #include "powderdem/simulation.hpp"
 
@@ -39,9 +40,6 @@ constexpr const char* kUsage =
     "SCENE may also name a bundled scene (e.g. 'settle', 'spread-spheres').\n"
     "--threads N: threads for the run's passes (the results are the same for any N); 0, the\n"
     "default, takes OMP_NUM_THREADS, else every core.\n";
-
-// More threads than any machine has cores is a typo, not a request.
-constexpr int kMaxThreads = 1024;
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;

@@ -4,6 +4,9 @@
 
 namespace powderdem {
 
+// The most threads a run may ask for: more than any machine has cores is a typo, not a request.
+inline constexpr int kMaxThreads = 1024;
+
 // OpenMP's default team size: OMP_NUM_THREADS when set, else every core. 1 without OpenMP.
 int max_threads();
 
