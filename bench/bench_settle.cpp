@@ -1,15 +1,21 @@
-// The settling yardstick (issue 2): sphere-steps per second on one thread, over the whole run and
-// over its last 20,000 steps once the bed has settled.
+// The settling yardstick (issue 2): sphere-steps per second over the whole run and over its last
+// 20,000 steps once the bed has settled, and where a settled step's time goes, stage by stage.
 //
-//   bench_settle [SCENE.json ...]      default: scenes/bench-settle-5k.json and
-//   bench-settle-20k.json
+//   bench_settle [--threads N] [--steps N] [SCENE.json ...]
+//     --threads N   threads for the passes (default 1; 0: all cores)
+//     --steps N     stop after N steps instead of at the scene's end time (the last 20,000 of
+//                   them, or all when fewer, count as settled)
+//   default scenes: scenes/bench-settle-5k.json and bench-settle-20k.json
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "powderdem/parallel.hpp"
 #include "powderdem/scene/scene.hpp"
 #include "powderdem/simulation.hpp"
 
@@ -18,18 +24,27 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr std::int64_t kSettledSteps = 20'000;
 
-void measure(const std::string& path) {
+struct Options {
+  int threads = 1;
+  std::int64_t steps = 0;  // 0: to the scene's end time
+  std::vector<std::string> scenes;
+};
+
+void measure(const std::string& path, const Options& options) {
   using namespace powderdem;
   const scene::ResolvedScene resolved = scene::resolve_scene(scene::load_scene_file(path));
   const auto build_start = Clock::now();
   Simulation sim(resolved.config);
+  sim.set_threads(options.threads);
   const double setup_s = std::chrono::duration<double>(Clock::now() - build_start).count();
   const auto total_steps =
-      static_cast<std::int64_t>(std::llround(resolved.config.end_time_s / sim.dt_s()));
+      options.steps > 0
+          ? options.steps
+          : static_cast<std::int64_t>(std::llround(resolved.config.end_time_s / sim.dt_s()));
   const std::int64_t bodies = sim.bodies().size();
-  std::printf("%s: %lld spheres, dt %.3g s, %lld steps (setup %.2f s)\n", path.c_str(),
+  std::printf("%s: %lld spheres, dt %.3g s, %lld steps, %d threads (setup %.2f s)\n", path.c_str(),
               static_cast<long long>(bodies), sim.dt_s(), static_cast<long long>(total_steps),
-              setup_s);
+              sim.threads(), setup_s);
 
   const auto start = Clock::now();
   const std::int64_t first_part = std::max<std::int64_t>(0, total_steps - kSettledSteps);
@@ -41,6 +56,7 @@ void measure(const std::string& path) {
                  static_cast<long long>(sim.step_index()), static_cast<long long>(total_steps),
                  static_cast<double>(bodies) * sim.step_index() / elapsed);
   }
+  sim.set_profiling(true);
   const auto settled_start = Clock::now();
   sim.step(total_steps - first_part);
   const auto end = Clock::now();
@@ -58,18 +74,48 @@ void measure(const std::string& path) {
       "  final     %lld contacts, kinetic energy %.3e J, max overlap %.2f%%, %lld list rebuilds\n",
       static_cast<long long>(d.contact_count), d.kinetic_energy_j, 100.0 * d.max_overlap_ratio,
       static_cast<long long>(d.neighbor_rebuilds));
+  double profiled_s = 0.0;
+  for (const auto& stage : sim.stage_profile()) profiled_s += stage.seconds;
+  std::printf("  settled step by stage (%.1f us a step):\n",
+              1e6 * settled_s / std::max<std::int64_t>(1, total_steps - first_part));
+  for (const auto& stage : sim.stage_profile()) {
+    if (stage.runs == 0) continue;
+    std::printf("    %-14s %5.1f %%  %8.2f us a run\n", stage.name.c_str(),
+                100.0 * stage.seconds / profiled_s,
+                1e6 * stage.seconds / static_cast<double>(stage.runs));
+  }
 }
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  std::vector<std::string> scenes(argv + 1, argv + argc);
-  if (scenes.empty()) {
-    const auto dir = powderdem::scene::bundled_scene_dir();
-    scenes = {(dir / "bench-settle-5k.json").string(), (dir / "bench-settle-20k.json").string()};
+Options parse(int argc, char** argv) {
+  Options options;
+  for (int k = 1; k < argc; ++k) {
+    const std::string arg = argv[k];
+    if ((arg == "--threads" || arg == "--steps") && k + 1 < argc) {
+      const long long value = std::stoll(argv[++k]);
+      if (value < 0) throw std::invalid_argument(arg + " must be >= 0");
+      if (arg == "--threads") {
+        options.threads = static_cast<int>(std::min<long long>(value, powderdem::kMaxThreads));
+      } else {
+        options.steps = value;
+      }
+    } else {
+      options.scenes.push_back(arg);
+    }
   }
+  if (options.scenes.empty()) {
+    const auto dir = powderdem::scene::bundled_scene_dir();
+    options.scenes = {(dir / "bench-settle-5k.json").string(),
+                      (dir / "bench-settle-20k.json").string()};
+  }
+  return options;
+}
+
+int main(int argc, char** argv) {
   try {
-    for (const std::string& s : scenes) measure(s);
+    const Options options = parse(argc, argv);
+    for (const std::string& s : options.scenes) measure(s, options);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_settle: %s\n", e.what());
     return 1;

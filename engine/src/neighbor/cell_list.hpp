@@ -1,6 +1,8 @@
 #pragma once
 // Linked-cell pair search: spheres binned into cells at least as wide as the largest reach,
-// so every pair within reach sits in the same or an adjacent cell.
+// so every pair within reach sits in the same or an adjacent cell. Binning and search run on
+// query.threads threads and list the pairs in the same order for any count: cell by cell in
+// traversal order, each thread searching a contiguous run of cells into its own buffer.
 
 #include <array>
 #include <vector>
@@ -22,13 +24,19 @@ class CellList {
   int flat(const std::array<int, 3>& cell) const {
     return (cell[2] * dims_[1] + cell[1]) * dims_[0] + cell[0];
   }
+  void bin(const PairQuery& query, int threads);
+  // The distinct cells around `here` (itself included), ascending.
+  int neighbour_cells(const PairQuery& query, int here, std::array<int, 27>& cells) const;
+  void search_cells(const PairQuery& query, int first_cell, int end_cell, SpherePairs& out) const;
 
   std::array<int, 3> dims_{1, 1, 1};
   Vector3 lower_ = Vector3::Zero();
   Vector3 width_ = Vector3::Ones();
   std::vector<std::int32_t> cell_start_;  // CSR offsets into sorted_
-  std::vector<std::int32_t> sorted_;      // sphere indices grouped by cell
+  std::vector<std::int32_t> sorted_;      // sphere indices grouped by cell, ascending in each
   std::vector<std::int32_t> sphere_cell_;
+  std::vector<std::vector<std::int32_t>> chunk_counts_;  // per binning chunk, per cell
+  std::vector<SpherePairs> chunk_pairs_;                 // per search chunk
 };
 
 }  // namespace powderdem::neighbor

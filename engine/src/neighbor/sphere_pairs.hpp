@@ -20,6 +20,11 @@ struct SpherePairs {
     b.clear();
     shift_m.clear();
   }
+  void resize(std::size_t n) {
+    a.resize(n);
+    b.resize(n);
+    shift_m.resize(n);
+  }
   void add(std::int32_t first, std::int32_t second, const Vector3& shift) {
     a.push_back(first);
     b.push_back(second);
@@ -35,6 +40,7 @@ struct PairQuery {
   const std::vector<std::int32_t>& owner;
   const PeriodicBox& box;
   double margin_m;
+  int threads = 1;  // for the cell list's binning and search; the pairs come out the same
 };
 
 }  // namespace powderdem::neighbor

@@ -20,14 +20,29 @@ ContactInputs Simulation::Impl::contact_inputs() const {
 template <class Law>
 void Simulation::Impl::contact_pass_with() {
   const ContactInputs inputs = contact_inputs();
-  evaluate_pair_contacts<Law>(inputs, pairs, pair_history, pair_results);
+  if (team == 1) {
+    spheres.force_n.setZero();
+    spheres.torque_n_m.setZero();
+    evaluate_pair_contacts<Law>(inputs, pairs, pair_history, pair_results,
+                                SphereSums{pair_results, spheres.force_n, spheres.torque_n_m});
+    slot_loads_current = false;
+  } else {
+    // The slots hold zeros for every pair not touching; after serial steps, which leave them
+    // alone, that holds again only once they are cleared.
+    if (!slot_loads_current) {
+      pair_results.force_n.setZero();
+      pair_results.torque_n_m.setZero();
+      slot_loads_current = true;
+    }
+    evaluate_pair_contacts<Law>(inputs, pairs, pair_history, pair_results,
+                                SlotLoads{incidence, pair_results});
+  }
   evaluate_wall_contacts<Law>(inputs, wall_candidates, walls, wall_history, wall_results);
 }
 
 void Simulation::Impl::reduce_contacts() {
-  gather_sphere_loads(incidence, pair_results, wall_results, spheres.force_n, spheres.torque_n_m,
-                      team);
-  reduce_onto_bodies(spheres, config.gravity_m_per_s2, bodies, team);
+  reduce_contacts_onto_bodies(incidence, pair_results, wall_results, config.gravity_m_per_s2,
+                              /*pair_loads_summed=*/team == 1, spheres, bodies, team);
   contacts = summarise_contacts(pairs, pair_results, wall_candidates, wall_results,
                                 spheres.radius_m, walls.size(), team);
 }

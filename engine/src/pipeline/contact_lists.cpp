@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/parallel_for.hpp"
+
 namespace powderdem {
 namespace {
 
@@ -68,14 +70,23 @@ std::uint64_t Simulation::Impl::sphere_key(int s) const {
 void Simulation::Impl::rebuild_contacts() {
   HistoryCarry carry;
   carry.collect(pair_keys, pair_history);
-  for (Eigen::Index i = 0; i < bodies.size(); ++i) {
-    // Binning needs finite coordinates; the periodic guard check may not have run yet.
-    if (!bodies.position_m.col(i).allFinite()) fail("non-finite position", bodies.id[i]);
-    box.wrap(bodies.position_m.col(i));
-  }
+  // Binning needs finite coordinates; the periodic guard check may not have run yet.
+  std::vector<Eigen::Index> first_bad(static_cast<std::size_t>(std::max(1, team)), bodies.size());
+  const int chunks =
+      parallel_chunks(team, bodies.size(), [&](int chunk, std::int64_t begin, std::int64_t end) {
+        for (std::int64_t i = begin; i < end; ++i) {
+          if (!bodies.position_m.col(i).allFinite()) {
+            first_bad[chunk] = i;
+            return;
+          }
+        }
+      });
+  const Eigen::Index bad = *std::min_element(first_bad.begin(), first_bad.begin() + chunks);
+  if (bad < bodies.size()) fail("non-finite position", bodies.id[bad]);
+  parallel_for(team, bodies.size(), [&](std::int64_t i) { box.wrap(bodies.position_m.col(i)); });
   gather();
-  const neighbor::PairQuery query{spheres.position_m, spheres.radius_m, spheres.owner, box,
-                                  skin_m + adhesion_reach_m};
+  const neighbor::PairQuery query{
+      spheres.position_m, spheres.radius_m, spheres.owner, box, skin_m + adhesion_reach_m, team};
   cells.find_pairs(query, pairs);
   if (bodies.size() >= kSortFromBodies && rebuilds % kSortEveryRebuilds == 0) {
     std::vector<std::int32_t> order;
@@ -91,29 +102,42 @@ void Simulation::Impl::rebuild_contacts() {
   }
   pair_keys.resize(pairs.size());
   pair_history.resize(pairs.size());
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  parallel_for(team, static_cast<std::int64_t>(pairs.size()), [&](std::int64_t k) {
     pair_keys[k] = sphere_pair_key(pairs.a[k], pairs.b[k]);
     pair_history[k] = carry.find(pair_keys[k]);
-  }
+  });
 
+  // Each chunk of spheres lists its wall candidates; the lists are joined in sphere order.
   carry.collect(wall_keys, wall_history);
+  const int wall_count = static_cast<int>(walls.size());
+  std::vector<WallCandidates> found(static_cast<std::size_t>(std::max(1, team)));
+  const int sphere_chunks =
+      parallel_chunks(team, spheres.size(), [&](int chunk, std::int64_t begin, std::int64_t end) {
+        for (std::int64_t s = begin; s < end; ++s) {
+          const Vector3 x = spheres.position_m.col(s);
+          const double reach = spheres.radius_m[s] + skin_m + adhesion_reach_m;
+          for (int w = 0; w < wall_count; ++w) {
+            if (wall_proximity(walls[w], x).distance >= reach) continue;
+            found[chunk].sphere.push_back(static_cast<std::int32_t>(s));
+            found[chunk].wall.push_back(w);
+          }
+        }
+      });
   wall_candidates.sphere.clear();
   wall_candidates.wall.clear();
-  wall_keys.clear();
-  wall_history.clear();
-  const int wall_count = static_cast<int>(walls.size());
-  for (Eigen::Index s = 0; s < spheres.size(); ++s) {
-    const Vector3 x = spheres.position_m.col(s);
-    const double reach = spheres.radius_m[s] + skin_m + adhesion_reach_m;
-    for (int w = 0; w < wall_count; ++w) {
-      if (wall_proximity(walls[w], x).distance >= reach) continue;
-      const ContactKey key{sphere_key(static_cast<int>(s)), static_cast<std::uint64_t>(w)};
-      wall_candidates.sphere.push_back(static_cast<std::int32_t>(s));
-      wall_candidates.wall.push_back(w);
-      wall_keys.push_back(key);
-      wall_history.push_back(carry.find(key));
-    }
+  for (int chunk = 0; chunk < sphere_chunks; ++chunk) {
+    wall_candidates.sphere.insert(wall_candidates.sphere.end(), found[chunk].sphere.begin(),
+                                  found[chunk].sphere.end());
+    wall_candidates.wall.insert(wall_candidates.wall.end(), found[chunk].wall.begin(),
+                                found[chunk].wall.end());
   }
+  wall_keys.resize(wall_candidates.size());
+  wall_history.resize(wall_candidates.size());
+  parallel_for(team, static_cast<std::int64_t>(wall_candidates.size()), [&](std::int64_t k) {
+    wall_keys[k] = {sphere_key(wall_candidates.sphere[k]),
+                    static_cast<std::uint64_t>(wall_candidates.wall[k])};
+    wall_history[k] = carry.find(wall_keys[k]);
+  });
   reference_position_m = spheres.position_m;
   reference_blade_x_m = blade_x_m();
   lists_stale = false;
@@ -122,9 +146,12 @@ void Simulation::Impl::rebuild_contacts() {
 }
 
 void Simulation::Impl::lists_rebuilt() {
-  pair_results.resize(static_cast<Eigen::Index>(pairs.size()), true);
-  wall_results.resize(static_cast<Eigen::Index>(wall_candidates.size()), false);
-  incidence.build(spheres.size(), pairs, wall_candidates);
+  const auto pair_count = static_cast<Eigen::Index>(pairs.size());
+  const auto wall_count = static_cast<Eigen::Index>(wall_candidates.size());
+  pair_results.resize(pair_count, 2 * pair_count);
+  slot_loads_current = true;
+  wall_results.resize(wall_count, wall_count);
+  incidence.build(spheres.size(), pairs, wall_candidates.sphere);
 }
 
 }  // namespace powderdem

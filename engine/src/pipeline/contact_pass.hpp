@@ -17,23 +17,51 @@
 
 namespace powderdem {
 
-// Per-contact results, indexed like the list they belong to. For a wall contact the sphere is
-// side b: force_on_b_n and torque_on_b_n_m act on it and torque_on_a_n_m is empty.
+// Where the loads of each contact go. Every sphere has a row of slots, one per listed pair it
+// belongs to, ascending in the pair index k (CSR: pair_first[s] .. pair_first[s + 1]); pair k
+// writes the load on a into slot_of_a[k] and the load on b into slot_of_b[k]. Every slot has one
+// writer, so the pass needs no atomics, and a sphere's loads lie side by side in memory for the
+// reduction. Wall candidates are listed by sphere, so their rows are runs of the list itself
+// (wall_first). Built at each list rebuild.
+struct Incidence {
+  std::vector<std::int32_t> pair_first;
+  std::vector<std::int32_t> slot_of_a;
+  std::vector<std::int32_t> slot_of_b;
+  std::vector<std::int32_t> wall_first;
+
+  void build(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
+             const std::vector<std::int32_t>& wall_sphere);
+};
+
+// The results of the contact pass. Per contact k: contact radius, overlap, touching. Loads
+// (force, and torque about the sphere's centre): for pairs per incidence slot, for wall contacts
+// per contact (on the sphere). Loads of contacts that do not touch are zeros, so the reduction
+// adds them without a branch: a sum that starts at +0 never becomes -0, so adding a zero leaves
+// its bits alone.
 struct ContactResults {
-  Eigen::Matrix3Xd force_on_b_n;
-  Eigen::Matrix3Xd torque_on_a_n_m;  // about a's centre
-  Eigen::Matrix3Xd torque_on_b_n_m;  // about b's centre
+  Eigen::Matrix3Xd force_n;
+  Eigen::Matrix3Xd torque_n_m;
   Eigen::VectorXd contact_radius_m;  // a, from the law in force (Hertz or JKR): conduction needs it
   Eigen::VectorXd overlap_m;
-  std::vector<std::uint8_t> touching;  // 0: the rest of entry k is stale
+  std::vector<std::uint8_t> touching;
 
-  void resize(Eigen::Index n, bool two_sided) {
-    force_on_b_n.resize(3, n);
-    torque_on_a_n_m.resize(3, two_sided ? n : 0);
-    torque_on_b_n_m.resize(3, n);
-    contact_radius_m.resize(n);
-    overlap_m.resize(n);
-    touching.assign(static_cast<std::size_t>(n), 0);
+  void resize(Eigen::Index contacts, Eigen::Index load_columns) {
+    force_n.setZero(3, load_columns);
+    torque_n_m.setZero(3, load_columns);
+    contact_radius_m.setZero(contacts);
+    overlap_m.setZero(contacts);
+    touching.assign(static_cast<std::size_t>(contacts), 0);
+  }
+  // Entry k no longer touches: its loads (in columns `first`, `second`) become zeros again.
+  void clear(std::int64_t k, Eigen::Index first, Eigen::Index second) {
+    if (!touching[k]) return;  // zeros already
+    force_n.col(first).setZero();
+    torque_n_m.col(first).setZero();
+    force_n.col(second).setZero();
+    torque_n_m.col(second).setZero();
+    contact_radius_m[k] = 0.0;
+    overlap_m[k] = 0.0;
+    touching[k] = 0;
   }
 };
 
@@ -60,90 +88,154 @@ struct WallCandidates {
   std::size_t size() const { return sphere.size(); }
 };
 
-template <class Law>
-void evaluate_pair_contacts(const ContactInputs& in, const neighbor::SpherePairs& pairs,
-                            std::vector<contact::ContactHistory>& history, ContactResults& out) {
-  const double extra_reach = Law::adhesion ? in.adhesion_reach_m : 0.0;
-  parallel_for(in.threads, static_cast<std::int64_t>(pairs.size()), [&](std::int64_t k) {
-    const int a = pairs.a[k];
-    const int b = pairs.b[k];
-    const Vector3 separation =
-        in.sphere_position_m.col(b) + pairs.shift_m[k] - in.sphere_position_m.col(a);
-    const double ra = in.sphere_radius_m[a];
-    const double rb = in.sphere_radius_m[b];
-    const double reach = ra + rb + extra_reach;
-    const double distance_squared = separation.squaredNorm();
-    contact::ContactHistory& h = history[k];
+// Where a pair's loads go. Into its incidence slots (SlotLoads), which any number of threads can
+// fill; or, on one thread, straight onto the two spheres' sums (SphereSums) as the pairs are
+// evaluated in ascending k: the additions the reduction of the slots would make, in the same
+// order, without storing and reading the loads back.
+struct SlotLoads {
+  static constexpr bool kSerial = false;
+  const Incidence& incidence;
+  ContactResults& out;
+
+  void add(std::int64_t k, int, int, const Vector3& force_on_b, const Vector3& torque_on_a,
+           const Vector3& torque_on_b) {
+    const Eigen::Index slot_a = incidence.slot_of_a[k];
+    const Eigen::Index slot_b = incidence.slot_of_b[k];
+    // -F and -(a x F): the reduction then adds exactly what subtracting F and a x F from a's
+    // sums would.
+    out.force_n.col(slot_a) = -force_on_b;
+    out.torque_n_m.col(slot_a) = -torque_on_a;
+    out.force_n.col(slot_b) = force_on_b;
+    out.torque_n_m.col(slot_b) = torque_on_b;
+  }
+  void clear(std::int64_t k) { out.clear(k, incidence.slot_of_a[k], incidence.slot_of_b[k]); }
+};
+
+struct SphereSums {
+  static constexpr bool kSerial = true;
+  ContactResults& out;
+  Eigen::Matrix3Xd& force_n;
+  Eigen::Matrix3Xd& torque_n_m;
+
+  void add(std::int64_t, int a, int b, const Vector3& force_on_b, const Vector3& torque_on_a,
+           const Vector3& torque_on_b) {
+    force_n.col(b) += force_on_b;
+    force_n.col(a) -= force_on_b;
+    torque_n_m.col(b) += torque_on_b;
+    torque_n_m.col(a) -= torque_on_a;
+  }
+  void clear(std::int64_t k) {
+    out.contact_radius_m[k] = 0.0;
+    out.overlap_m[k] = 0.0;
     out.touching[k] = 0;
-    if (distance_squared >= reach * reach) {
-      if (h.in_contact) h = contact::ContactHistory{};
-      return;
-    }
-    const double distance = std::sqrt(distance_squared);
-    const Vector3 normal = separation / distance;
-    const double overlap = ra + rb - distance;
-    const int oa = in.sphere_owner[a];
-    const int ob = in.sphere_owner[b];
-    const Vector3 arm_a = (ra - 0.5 * overlap) * normal;
-    const Vector3 arm_b = -(rb - 0.5 * overlap) * normal;
-    const Vector3 velocity_a =
-        in.sphere_velocity_m_per_s.col(a) + in.body_angular_velocity_rad_per_s.col(oa).cross(arm_a);
-    const Vector3 velocity_b =
-        in.sphere_velocity_m_per_s.col(b) + in.body_angular_velocity_rad_per_s.col(ob).cross(arm_b);
-    const contact::ContactGeometry geometry{
-        normal, overlap, velocity_b - velocity_a, ra * rb / (ra + rb),
-        0.5 * (in.body_temperature_k[oa] + in.body_temperature_k[ob])};
-    contact::ContactResult result;
-    if (!Law::evaluate(geometry, in.pair_table(in.sphere_material[a], in.sphere_material[b]),
-                       in.settings, in.dt_s, h, result)) {
-      return;
-    }
-    out.force_on_b_n.col(k) = result.force_on_b_n;
-    out.torque_on_b_n_m.col(k) = arm_b.cross(result.force_on_b_n);
-    // -(a x F), not (-a) x F: the gather then adds exactly what subtracting a x F would.
-    out.torque_on_a_n_m.col(k) = -(arm_a.cross(result.force_on_b_n));
-    out.contact_radius_m[k] = result.contact_radius_m;
-    out.overlap_m[k] = overlap;
-    out.touching[k] = 1;
-  });
+  }
+};
+
+namespace contact_pass {
+
+template <class Law, class Loads>
+POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::SpherePairs& pairs,
+                                     contact::ContactHistory& h, ContactResults& out, Loads& loads,
+                                     std::int64_t k) {
+  const int a = pairs.a[k];
+  const int b = pairs.b[k];
+  const Vector3 separation =
+      in.sphere_position_m.col(b) + pairs.shift_m[k] - in.sphere_position_m.col(a);
+  const double ra = in.sphere_radius_m[a];
+  const double rb = in.sphere_radius_m[b];
+  const double reach = ra + rb + (Law::adhesion ? in.adhesion_reach_m : 0.0);
+  const double distance_squared = separation.squaredNorm();
+  if (distance_squared >= reach * reach) {
+    if (h.in_contact) h = contact::ContactHistory{};
+    loads.clear(k);
+    return;
+  }
+  const double distance = std::sqrt(distance_squared);
+  const Vector3 normal = separation / distance;
+  const double overlap = ra + rb - distance;
+  const int oa = in.sphere_owner[a];
+  const int ob = in.sphere_owner[b];
+  const Vector3 arm_a = (ra - 0.5 * overlap) * normal;
+  const Vector3 arm_b = -(rb - 0.5 * overlap) * normal;
+  const Vector3 velocity_a =
+      in.sphere_velocity_m_per_s.col(a) + in.body_angular_velocity_rad_per_s.col(oa).cross(arm_a);
+  const Vector3 velocity_b =
+      in.sphere_velocity_m_per_s.col(b) + in.body_angular_velocity_rad_per_s.col(ob).cross(arm_b);
+  const contact::ContactGeometry geometry{
+      normal, overlap, velocity_b - velocity_a, ra * rb / (ra + rb),
+      0.5 * (in.body_temperature_k[oa] + in.body_temperature_k[ob])};
+  contact::ContactResult result;
+  if (!Law::evaluate(geometry, in.pair_table(in.sphere_material[a], in.sphere_material[b]),
+                     in.settings, in.dt_s, h, result)) {
+    loads.clear(k);
+    return;
+  }
+  loads.add(k, a, b, result.force_on_b_n, arm_a.cross(result.force_on_b_n),
+            arm_b.cross(result.force_on_b_n));
+  out.contact_radius_m[k] = result.contact_radius_m;
+  out.overlap_m[k] = overlap;
+  out.touching[k] = 1;
+}
+
+template <class Law>
+POWDERDEM_LOOP_BODY inline void wall(const ContactInputs& in, const WallCandidates& candidates,
+                                     const std::vector<Wall>& walls, contact::ContactHistory& h,
+                                     ContactResults& out, std::int64_t k) {
+  const int s = candidates.sphere[k];
+  const Wall& wall = walls[candidates.wall[k]];
+  const double r = in.sphere_radius_m[s];
+  const WallProximity near = wall_proximity(wall, in.sphere_position_m.col(s));
+  if (near.distance >= r + (Law::adhesion ? in.adhesion_reach_m : 0.0)) {
+    if (h.in_contact) h = contact::ContactHistory{};
+    out.clear(k, k, k);
+    return;
+  }
+  const double overlap = r - near.distance;
+  const int owner = in.sphere_owner[s];
+  const Vector3 arm = -(r - 0.5 * overlap) * near.normal;
+  const Vector3 velocity =
+      in.sphere_velocity_m_per_s.col(s) + in.body_angular_velocity_rad_per_s.col(owner).cross(arm);
+  const contact::ContactGeometry geometry{
+      near.normal, overlap, velocity - wall.velocity_m_per_s, r,
+      0.5 * (in.body_temperature_k[owner] + wall.temperature_k)};
+  contact::ContactResult result;
+  if (!Law::evaluate(geometry, in.pair_table(wall.material, in.sphere_material[s]), in.settings,
+                     in.dt_s, h, result)) {
+    out.clear(k, k, k);
+    return;
+  }
+  out.force_n.col(k) = result.force_on_b_n;
+  out.torque_n_m.col(k) = arm.cross(result.force_on_b_n);
+  out.contact_radius_m[k] = result.contact_radius_m;
+  out.overlap_m[k] = overlap;
+  out.touching[k] = 1;
+}
+
+}  // namespace contact_pass
+
+template <class Law, class Loads>
+void evaluate_pair_contacts(const ContactInputs& in, const neighbor::SpherePairs& pairs,
+                            std::vector<contact::ContactHistory>& history, ContactResults& out,
+                            Loads loads) {
+  const auto n = static_cast<std::int64_t>(pairs.size());
+  if constexpr (Loads::kSerial) {
+    for (std::int64_t k = 0; k < n; ++k)
+      contact_pass::pair<Law>(in, pairs, history[k], out, loads, k);
+  } else {
+    parallel_for(in.threads, n, [&](std::int64_t k) POWDERDEM_LOOP_BODY {
+      contact_pass::pair<Law>(in, pairs, history[k], out, loads, k);
+    });
+  }
 }
 
 template <class Law>
 void evaluate_wall_contacts(const ContactInputs& in, const WallCandidates& candidates,
                             const std::vector<Wall>& walls,
                             std::vector<contact::ContactHistory>& history, ContactResults& out) {
-  const double extra_reach = Law::adhesion ? in.adhesion_reach_m : 0.0;
-  parallel_for(in.threads, static_cast<std::int64_t>(candidates.size()), [&](std::int64_t k) {
-    const int s = candidates.sphere[k];
-    const Wall& wall = walls[candidates.wall[k]];
-    const Vector3 x = in.sphere_position_m.col(s);
-    const double r = in.sphere_radius_m[s];
-    const WallProximity near = wall_proximity(wall, x);
-    contact::ContactHistory& h = history[k];
-    out.touching[k] = 0;
-    if (near.distance >= r + extra_reach) {
-      if (h.in_contact) h = contact::ContactHistory{};
-      return;
-    }
-    const double overlap = r - near.distance;
-    const int owner = in.sphere_owner[s];
-    const Vector3 arm = -(r - 0.5 * overlap) * near.normal;
-    const Vector3 velocity = in.sphere_velocity_m_per_s.col(s) +
-                             in.body_angular_velocity_rad_per_s.col(owner).cross(arm);
-    const contact::ContactGeometry geometry{
-        near.normal, overlap, velocity - wall.velocity_m_per_s, r,
-        0.5 * (in.body_temperature_k[owner] + wall.temperature_k)};
-    contact::ContactResult result;
-    if (!Law::evaluate(geometry, in.pair_table(wall.material, in.sphere_material[s]), in.settings,
-                       in.dt_s, h, result)) {
-      return;
-    }
-    out.force_on_b_n.col(k) = result.force_on_b_n;
-    out.torque_on_b_n_m.col(k) = arm.cross(result.force_on_b_n);
-    out.contact_radius_m[k] = result.contact_radius_m;
-    out.overlap_m[k] = overlap;
-    out.touching[k] = 1;
-  });
+  parallel_for(in.threads, static_cast<std::int64_t>(candidates.size()),
+               [&](std::int64_t k) POWDERDEM_LOOP_BODY {
+                 contact_pass::wall<Law>(in, candidates, walls, history[k], out, k);
+               });
 }
 
 }  // namespace powderdem

@@ -7,7 +7,7 @@
 namespace powderdem {
 
 void Incidence::build(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
-                      const WallCandidates& walls) {
+                      const std::vector<std::int32_t>& wall_sphere) {
   const auto n = static_cast<std::size_t>(sphere_count);
   pair_first.assign(n + 1, 0);
   for (std::size_t k = 0; k < pairs.size(); ++k) {
@@ -15,60 +15,50 @@ void Incidence::build(std::int64_t sphere_count, const neighbor::SpherePairs& pa
     ++pair_first[pairs.b[k] + 1];
   }
   for (std::size_t s = 0; s < n; ++s) pair_first[s + 1] += pair_first[s];
-  pair_entry.resize(2 * pairs.size());
+  slot_of_a.resize(pairs.size());
+  slot_of_b.resize(pairs.size());
   std::vector<std::int32_t> next(pair_first.begin(), pair_first.end() - 1);
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const auto entry = static_cast<std::int32_t>(2 * k);
-    pair_entry[next[pairs.a[k]]++] = entry;
-    pair_entry[next[pairs.b[k]]++] = entry + 1;
+    slot_of_a[k] = next[pairs.a[k]]++;
+    slot_of_b[k] = next[pairs.b[k]]++;
   }
   wall_first.assign(n + 1, 0);
-  for (const std::int32_t s : walls.sphere) ++wall_first[s + 1];
+  for (const std::int32_t s : wall_sphere) ++wall_first[s + 1];
   for (std::size_t s = 0; s < n; ++s) wall_first[s + 1] += wall_first[s];
 }
 
-void gather_sphere_loads(const Incidence& incidence, const ContactResults& pairs,
-                         const ContactResults& walls, Eigen::Matrix3Xd& force_n,
-                         Eigen::Matrix3Xd& torque_n_m, int threads) {
-  parallel_for(threads, force_n.cols(), [&](std::int64_t s) {
-    Vector3 force = Vector3::Zero();
-    Vector3 torque = Vector3::Zero();
-    for (std::int32_t e = incidence.pair_first[s]; e < incidence.pair_first[s + 1]; ++e) {
-      const std::int32_t entry = incidence.pair_entry[e];
-      const std::int32_t k = entry >> 1;
-      if (!pairs.touching[k]) continue;
-      if (entry & 1) {
-        force += pairs.force_on_b_n.col(k);
-        torque += pairs.torque_on_b_n_m.col(k);
-      } else {
-        force -= pairs.force_on_b_n.col(k);
-        torque += pairs.torque_on_a_n_m.col(k);
-      }
-    }
-    for (std::int32_t k = incidence.wall_first[s]; k < incidence.wall_first[s + 1]; ++k) {
-      if (!walls.touching[k]) continue;
-      force += walls.force_on_b_n.col(k);
-      torque += walls.torque_on_b_n_m.col(k);
-    }
-    force_n.col(s) = force;
-    torque_n_m.col(s) = torque;
-  });
-}
-
-void reduce_onto_bodies(const SphereArrays& spheres, const Vector3& gravity_m_per_s2,
-                        BodyArrays& bodies, int threads) {
-  parallel_for(threads, bodies.size(), [&](std::int64_t i) {
-    Vector3 force = bodies.mass_kg[i] * gravity_m_per_s2;
-    Vector3 torque = Vector3::Zero();
+void reduce_contacts_onto_bodies(const Incidence& incidence, const ContactResults& pairs,
+                                 const ContactResults& walls, const Vector3& gravity_m_per_s2,
+                                 bool pair_loads_summed, SphereArrays& spheres, BodyArrays& bodies,
+                                 int threads) {
+  parallel_for(threads, bodies.size(), [&](std::int64_t i) POWDERDEM_LOOP_BODY {
+    Vector3 body_force = bodies.mass_kg[i] * gravity_m_per_s2;
+    Vector3 body_torque = Vector3::Zero();
     const int first = bodies.first_sphere[i];
     for (int s = first; s < first + bodies.sphere_count[i]; ++s) {
-      force += spheres.force_n.col(s);
-      torque +=
-          spheres.torque_n_m.col(s) +
-          (spheres.position_m.col(s) - bodies.position_m.col(i)).cross(spheres.force_n.col(s));
+      Vector3 force = Vector3::Zero();
+      Vector3 torque = Vector3::Zero();
+      if (pair_loads_summed) {
+        force = spheres.force_n.col(s);
+        torque = spheres.torque_n_m.col(s);
+      } else {
+        for (std::int32_t slot = incidence.pair_first[s]; slot < incidence.pair_first[s + 1];
+             ++slot) {
+          force += pairs.force_n.col(slot);
+          torque += pairs.torque_n_m.col(slot);
+        }
+      }
+      for (std::int32_t k = incidence.wall_first[s]; k < incidence.wall_first[s + 1]; ++k) {
+        force += walls.force_n.col(k);
+        torque += walls.torque_n_m.col(k);
+      }
+      spheres.force_n.col(s) = force;
+      spheres.torque_n_m.col(s) = torque;
+      body_force += force;
+      body_torque += torque + (spheres.position_m.col(s) - bodies.position_m.col(i)).cross(force);
     }
-    bodies.force_n.col(i) = force;
-    bodies.torque_n_m.col(i) = torque;
+    bodies.force_n.col(i) = body_force;
+    bodies.torque_n_m.col(i) = body_torque;
   });
 }
 
@@ -124,7 +114,7 @@ ContactSummary summarise_contacts(const neighbor::SpherePairs& pairs,
   for (std::size_t k = 0; k < walls.size(); ++k) {
     if (!wall_results.touching[k]) continue;
     const int s = walls.sphere[k];
-    summary.wall_force_n[walls.wall[k]] -= wall_results.force_on_b_n.col(k);
+    summary.wall_force_n[walls.wall[k]] -= wall_results.force_n.col(k);
     all.note(wall_results.overlap_m[k], sphere_radius_m[s], s);
   }
   summary.contact_count = all.count;

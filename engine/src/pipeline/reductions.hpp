@@ -1,9 +1,9 @@
 #pragma once
-// The reductions after the contact pass: per-contact results gathered per sphere through an
-// incidence list built at each list rebuild, then onto bodies, and the diagnostics scanned from
-// the per-contact arrays in list order. Each sphere and each body is written by one thread, and
-// each sums its terms in ascending contact order (pairs, then walls): the same additions in the
-// same order as a serial scatter over the lists, for any thread count.
+// The reductions after the contact pass: the loads in each sphere's incidence row summed, then
+// onto bodies, and the diagnostics scanned from the per-contact arrays in list order. Each sphere
+// and each body is written by one thread, and each sums its terms in ascending contact order
+// (pairs, then walls): the same additions in the same order as a serial scatter over the lists,
+// for any thread count.
 
 #include <cstdint>
 #include <vector>
@@ -16,26 +16,14 @@
 
 namespace powderdem {
 
-// For each sphere s (CSR): its pair entries pair_entry[pair_first[s] .. pair_first[s + 1]), each
-// 2k + 1 where s is side b of pair k and 2k where it is side a, ascending in k; and its wall
-// candidates [wall_first[s], wall_first[s + 1]), contiguous since that list is ordered by sphere.
-struct Incidence {
-  std::vector<std::int32_t> pair_first;
-  std::vector<std::int32_t> pair_entry;
-  std::vector<std::int32_t> wall_first;
-
-  void build(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
-             const WallCandidates& walls);
-};
-
-// Force and torque on each sphere, summed over its row of the incidence list.
-void gather_sphere_loads(const Incidence& incidence, const ContactResults& pairs,
-                         const ContactResults& walls, Eigen::Matrix3Xd& force_n,
-                         Eigen::Matrix3Xd& torque_n_m, int threads);
-
-// Gravity plus the sphere forces onto each body; torques about the body's centre.
-void reduce_onto_bodies(const SphereArrays& spheres, const Vector3& gravity_m_per_s2,
-                        BodyArrays& bodies, int threads);
+// Force and torque on each sphere, summed over its row of the incidence list (stored in the
+// sphere arrays), then onto its body with gravity: torques about the body's centre. One pass
+// over the bodies, each body and its spheres written by one thread. `pair_loads_summed`: the
+// contact pass already added the pair loads to the sphere arrays (SphereSums, one thread).
+void reduce_contacts_onto_bodies(const Incidence& incidence, const ContactResults& pairs,
+                                 const ContactResults& walls, const Vector3& gravity_m_per_s2,
+                                 bool pair_loads_summed, SphereArrays& spheres, BodyArrays& bodies,
+                                 int threads);
 
 struct ContactSummary {
   std::int64_t contact_count = 0;        // sphere-sphere and sphere-wall contacts touching

@@ -52,10 +52,7 @@ void Simulation::Impl::move_blade() {
   walls.back() = blade->wall(time_s);
 }
 
-void Simulation::Impl::kick_and_drift() {
-  half_kick(bodies, dt_s, team);
-  drift(bodies, dt_s, team);
-}
+void Simulation::Impl::kick_and_drift() { half_kick_and_drift(bodies, dt_s, team); }
 
 void Simulation::Impl::second_kick() { half_kick(bodies, dt_s, team); }
 
@@ -65,7 +62,7 @@ void Simulation::Impl::advance_clock() {
 }
 
 void Simulation::Impl::gather() {
-  parallel_for(team, spheres.size(), [this](std::int64_t s) {
+  parallel_for(team, spheres.size(), [this](std::int64_t s) POWDERDEM_LOOP_BODY {
     const int owner = spheres.owner[s];
     spheres.position_m.col(s) = bodies.position_m.col(owner);
     spheres.velocity_m_per_s.col(s) = bodies.velocity_m_per_s.col(owner);

@@ -75,6 +75,18 @@ TEST(ThreadCount, OneAndTwoThreadsGiveTheSameBits) {
   }
 }
 
+// A server may change a run's thread count between any two steps.
+TEST(ThreadCount, ChangingTheCountBetweenStepsChangesNothing) {
+  const Outcome steady = run_on(1);
+  Simulation sim(jostling_bed());
+  for (std::int64_t done = 0; done < kSteps; done += kSteps / 8) {
+    sim.set_threads(done % (kSteps / 4) == 0 ? 2 : 1);
+    sim.step(kSteps / 8);
+  }
+  EXPECT_TRUE(test::identical_fields(sim.bodies(), steady.bodies));
+  EXPECT_EQ(sim.diagnostics().contact_count, steady.diagnostics.contact_count);
+}
+
 TEST(ThreadCount, RejectsANegativeCount) {
   Simulation sim(jostling_bed());
   EXPECT_THROW(sim.set_threads(-1), ConfigError);
