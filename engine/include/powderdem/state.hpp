@@ -58,6 +58,19 @@ bytes(const Dense& values) {
 
 }  // namespace fields
 
+// for_each_field(visit) for a struct of arrays that lists its fields in a static each_field.
+template <class Arrays>
+struct FieldRegistry {
+  template <class Visitor>
+  void for_each_field(Visitor&& visit) {
+    Arrays::each_field(static_cast<Arrays&>(*this), visit);
+  }
+  template <class Visitor>
+  void for_each_field(Visitor&& visit) const {
+    Arrays::each_field(static_cast<const Arrays&>(*this), visit);
+  }
+};
+
 // Keeps the first min(size, n) entries of every field.
 template <class Arrays>
 void resize_fields(Arrays& arrays, Eigen::Index n) {
@@ -78,7 +91,7 @@ void select_fields(Arrays& arrays, const std::vector<std::int32_t>& order) {
   });
 }
 
-struct BodyArrays {
+struct BodyArrays : FieldRegistry<BodyArrays> {
   std::vector<std::int64_t> id;          // stable across removal and re-ordering
   std::vector<std::int32_t> population;  // index into SimulationConfig::populations
   Eigen::Matrix3Xd position_m;
@@ -94,16 +107,7 @@ struct BodyArrays {
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(id.size()); }
 
-  template <class Visitor>
-  void for_each_field(Visitor&& visit) {
-    each_field(*this, visit);
-  }
-  template <class Visitor>
-  void for_each_field(Visitor&& visit) const {
-    each_field(*this, visit);
-  }
-
- private:
+  // The list itself: visit(name, role, field) for every array, in a fixed order.
   template <class Self, class Visitor>
   static void each_field(Self& self, Visitor& visit) {
     constexpr FieldRole state = FieldRole::kState;
@@ -122,7 +126,7 @@ struct BodyArrays {
   }
 };
 
-struct SphereArrays {
+struct SphereArrays : FieldRegistry<SphereArrays> {
   std::vector<std::int32_t> owner;  // body index
   std::vector<std::int32_t> material;
   Eigen::VectorXd radius_m;
@@ -135,16 +139,7 @@ struct SphereArrays {
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(owner.size()); }
 
-  template <class Visitor>
-  void for_each_field(Visitor&& visit) {
-    each_field(*this, visit);
-  }
-  template <class Visitor>
-  void for_each_field(Visitor&& visit) const {
-    each_field(*this, visit);
-  }
-
- private:
+  // The list itself: visit(name, role, field) for every array, in a fixed order.
   template <class Self, class Visitor>
   static void each_field(Self& self, Visitor& visit) {
     constexpr FieldRole state = FieldRole::kState;

@@ -23,18 +23,33 @@ inline constexpr std::int64_t kParallelFrom = 2048;
 
 inline int team_size(int threads, std::int64_t n) { return n >= kParallelFrom ? threads : 1; }
 
-// Calls body(i) for i in [0, n) on `threads` threads, statically scheduled.
-// On one thread the loop stays in the caller, where the compiler optimises it as a plain loop
-// (an OpenMP region is outlined into a function of its own even for a team of one).
+// parallel_for calls body(i) for i in [0, n) on `threads` threads, statically scheduled. Each
+// thread runs a plain loop over its own contiguous range, on its own copy of the body (a
+// closure of references): GCC keeps the copy's references in registers, whereas a loop written
+// inside the OpenMP region reaches every capture through the region's shared data and ran 1.6
+// times slower. One thread runs the loop in the caller.
 template <class Body>
-void parallel_for(int threads, std::int64_t n, Body&& body) {
+void run_range(Body body, std::int64_t begin, std::int64_t end) {
+  for (std::int64_t i = begin; i < end; ++i) body(i);
+}
+
+template <class Body>
+void parallel_for(int threads, std::int64_t n, const Body& body) {
   const int team = team_size(threads, n);
   if (team == 1) {
-    for (std::int64_t i = 0; i < n; ++i) body(i);
+    run_range(body, 0, n);
     return;
   }
-#pragma omp parallel for schedule(static) num_threads(team)
-  for (std::int64_t i = 0; i < n; ++i) body(i);
+#pragma omp parallel num_threads(team)
+  {
+#ifdef _OPENMP
+    const std::int64_t part = omp_get_thread_num();
+    const std::int64_t parts = omp_get_num_threads();
+#else
+    const std::int64_t part = 0, parts = 1;
+#endif
+    run_range(body, n * part / parts, n * (part + 1) / parts);
+  }
 }
 
 // How many chunks parallel_chunks splits n elements into.
@@ -44,20 +59,23 @@ inline int chunk_count(int threads, std::int64_t n) {
 
 // Calls body(chunk) for chunk in [0, chunks), each on its own thread.
 template <class Body>
-void for_each_chunk(int chunks, Body&& body) {
+void for_each_chunk(int chunks, const Body& body) {
   if (chunks == 1) {
     body(0);
     return;
   }
 #pragma omp parallel for schedule(static, 1) num_threads(chunks)
-  for (int chunk = 0; chunk < chunks; ++chunk) body(chunk);
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    Body own = body;  // see run_range
+    own(chunk);
+  }
 }
 
 // Splits [0, n) into chunk_count(threads, n) contiguous chunks and calls body(chunk, begin, end)
 // for each; returns the chunk count, so that the caller can combine per-chunk partial results in
 // chunk order.
 template <class Body>
-int parallel_chunks(int threads, std::int64_t n, Body&& body) {
+int parallel_chunks(int threads, std::int64_t n, const Body& body) {
   const int chunks = chunk_count(threads, n);
   for_each_chunk(chunks,
                  [&](int chunk) { body(chunk, n * chunk / chunks, n * (chunk + 1) / chunks); });
