@@ -53,8 +53,9 @@ struct ContactLaw {
 
   // False when a and b are not in contact; the history is then cleared. `dt_s` advances the
   // tangential spring.
-  static bool evaluate(const ContactGeometry& g, const PairParameters& p, const ContactSettings& s,
-                       double dt_s, ContactHistory& history, ContactResult& out) {
+  [[gnu::always_inline]] static bool evaluate(const ContactGeometry& g, const PairParameters& p,
+                                              const ContactSettings& s, double dt_s,
+                                              ContactHistory& history, ContactResult& out) {
     double modulus = p.youngs_modulus_pa;
     if constexpr (kSoftening) {
       modulus *= softening_factor(g.mean_temperature_k, p.melting_temperature_k,

@@ -15,10 +15,10 @@ inline double mindlin_stiffness(double effective_shear_modulus_pa, double contac
 // `spring_n` is the contact's history: the elastic part, integrated incrementally and kept in the
 // current tangent plane. Returns the tangential force on body b (v_t is b's velocity relative to
 // a). On slip the spring is rescaled to the Coulomb limit, so it cannot store more than mu |F_n|.
-inline Vector3 mindlin_tangential_force(Vector3& spring_n, const Vector3& normal,
-                                        const Vector3& tangential_velocity_m_per_s,
-                                        double stiffness_n_per_m, double damping_n_s_per_m,
-                                        double coulomb_limit_n, double dt_s) {
+// Always inlined: it runs once per touching contact per step, inside the contact pass.
+[[gnu::always_inline]] inline Vector3 mindlin_tangential_force(
+    Vector3& spring_n, const Vector3& normal, const Vector3& tangential_velocity_m_per_s,
+    double stiffness_n_per_m, double damping_n_s_per_m, double coulomb_limit_n, double dt_s) {
   // Rotate the stored spring into the new tangent plane, keeping its magnitude.
   const double before = spring_n.norm();
   spring_n -= spring_n.dot(normal) * normal;

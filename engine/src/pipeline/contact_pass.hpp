@@ -125,6 +125,7 @@ struct SphereSums {
     torque_n_m.col(a) -= torque_on_a;
   }
   void clear(std::int64_t k) {
+    if (!out.touching[k]) return;
     out.contact_radius_m[k] = 0.0;
     out.overlap_m[k] = 0.0;
     out.touching[k] = 0;

@@ -71,6 +71,9 @@ struct OverlapScan {
 
   void note(double overlap_m, double smaller_radius_m, std::int64_t sphere) {
     ++count;
+    consider(overlap_m, smaller_radius_m, sphere);
+  }
+  void consider(double overlap_m, double smaller_radius_m, std::int64_t sphere) {
     const double ratio = overlap_m / smaller_radius_m;
     if (ratio > max_ratio) {
       max_ratio = ratio;
@@ -95,17 +98,20 @@ ContactSummary summarise_contacts(const neighbor::SpherePairs& pairs,
                                   const Eigen::VectorXd& sphere_radius_m, std::size_t wall_count,
                                   int threads) {
   std::vector<OverlapScan> chunks(static_cast<std::size_t>(std::max(1, threads)));
-  const int used =
-      parallel_chunks(threads, static_cast<std::int64_t>(pairs.size()),
-                      [&](int chunk, std::int64_t begin, std::int64_t end) {
-                        OverlapScan& scan = chunks[chunk];
-                        for (std::int64_t k = begin; k < end; ++k) {
-                          if (!pair_results.touching[k]) continue;
-                          const int a = pairs.a[k];
-                          scan.note(pair_results.overlap_m[k],
-                                    std::min(sphere_radius_m[a], sphere_radius_m[pairs.b[k]]), a);
-                        }
-                      });
+  const int used = parallel_chunks(
+      threads, static_cast<std::int64_t>(pairs.size()),
+      [&](int chunk, std::int64_t begin, std::int64_t end) {
+        OverlapScan& scan = chunks[chunk];
+        // Without a branch on `touching`: a pair that does not touch has
+        // overlap 0, which never beats the running maximum (it starts at 0
+        // and only a strictly larger ratio replaces it).
+        for (std::int64_t k = begin; k < end; ++k) {
+          const int a = pairs.a[k];
+          scan.count += pair_results.touching[k];
+          scan.consider(pair_results.overlap_m[k],
+                        std::min(sphere_radius_m[a], sphere_radius_m[pairs.b[k]]), a);
+        }
+      });
   OverlapScan all;
   for (int c = 0; c < used; ++c) all.append(chunks[c]);
 
