@@ -96,6 +96,7 @@ class Simulation {
   std::vector<StageTime> stage_profile() const;
 
   // Threads this run's passes use, from the next step on; 0 (the default) means max_threads().
+  // Throws ConfigError("threads") outside [0, kMaxThreads].
   // The results are bit-identical for any count, so a server may change it between steps.
   void set_threads(int threads);
   int threads() const;

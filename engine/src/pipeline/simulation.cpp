@@ -236,8 +236,10 @@ void Simulation::set_profiling(bool on) {
 std::vector<StageTime> Simulation::stage_profile() const { return impl_->profile; }
 
 void Simulation::set_threads(int threads) {
-  if (threads < 0)
-    throw ConfigError("threads", "must be >= 0 (0: all cores), got " + std::to_string(threads));
+  if (threads < 0 || threads > kMaxThreads) {
+    throw ConfigError("threads", "must be in [0, " + std::to_string(kMaxThreads) +
+                                     "] (0: all cores), got " + std::to_string(threads));
+  }
   impl_->threads = threads;
 }
 int Simulation::threads() const { return resolve_threads(impl_->threads); }

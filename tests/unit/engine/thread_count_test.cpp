@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "powderdem/errors.hpp"
+#include "powderdem/parallel.hpp"
 #include "powderdem/simulation.hpp"
 #include "powderdem_test/scene_builder.hpp"
 #include "powderdem_test/state_compare.hpp"
@@ -87,9 +88,10 @@ TEST(ThreadCount, ChangingTheCountBetweenStepsChangesNothing) {
   EXPECT_EQ(sim.diagnostics().contact_count, steady.diagnostics.contact_count);
 }
 
-TEST(ThreadCount, RejectsANegativeCount) {
+TEST(ThreadCount, RejectsACountOutOfBounds) {
   Simulation sim(jostling_bed());
   EXPECT_THROW(sim.set_threads(-1), ConfigError);
+  EXPECT_THROW(sim.set_threads(kMaxThreads + 1), ConfigError);
   sim.set_threads(0);
   EXPECT_GE(sim.threads(), 1);
 }
