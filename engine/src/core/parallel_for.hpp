@@ -82,4 +82,41 @@ int parallel_chunks(int threads, std::int64_t n, const Body& body) {
   return chunks;
 }
 
+// The smallest i in [0, n) for which test(i) holds, or n. Each chunk stops at its own first hit
+// and the earliest chunk's hit wins: the same answer for any thread count.
+template <class Test>
+std::int64_t parallel_find_first(int threads, std::int64_t n, const Test& test) {
+  auto first_in = [&test](std::int64_t begin, std::int64_t end) {
+    for (std::int64_t i = begin; i < end; ++i) {
+      if (test(i)) return i;
+    }
+    return end;
+  };
+  if (chunk_count(threads, n) == 1) return first_in(0, n);  // no scratch on the serial path
+  std::vector<std::int64_t> hit(static_cast<std::size_t>(chunk_count(threads, n)), n);
+  const int chunks =
+      parallel_chunks(threads, n, [&](int chunk, std::int64_t begin, std::int64_t end) {
+        const std::int64_t i = first_in(begin, end);
+        if (i < end) hit[chunk] = i;
+      });
+  return *std::min_element(hit.begin(), hit.begin() + chunks);
+}
+
+// The largest value(i) over [0, n), 0 when n = 0 (values are taken to be >= 0). A maximum does
+// not depend on grouping: the same bits for any thread count.
+template <class Value>
+double parallel_max(int threads, std::int64_t n, const Value& value) {
+  auto max_in = [&value](std::int64_t begin, std::int64_t end) {
+    double largest = 0.0;
+    for (std::int64_t i = begin; i < end; ++i) largest = std::max(largest, value(i));
+    return largest;
+  };
+  if (chunk_count(threads, n) == 1) return max_in(0, n);
+  std::vector<double> part(static_cast<std::size_t>(chunk_count(threads, n)), 0.0);
+  const int chunks = parallel_chunks(
+      threads, n,
+      [&](int chunk, std::int64_t begin, std::int64_t end) { part[chunk] = max_in(begin, end); });
+  return *std::max_element(part.begin(), part.begin() + chunks);
+}
+
 }  // namespace powderdem

@@ -20,7 +20,10 @@ ContactInputs Simulation::Impl::contact_inputs() const {
 template <class Law>
 void Simulation::Impl::contact_pass_with() {
   const ContactInputs inputs = contact_inputs();
-  if (team == 1) {
+  // The scatter wherever the pairs would run on one thread anyway (a team of one, or too few
+  // pairs to split): the same sums without storing and re-reading the loads.
+  pair_loads_in_spheres = team_size(team, static_cast<std::int64_t>(pairs.size())) == 1;
+  if (pair_loads_in_spheres) {
     spheres.force_n.setZero();
     spheres.torque_n_m.setZero();
     evaluate_pair_contacts<Law>(inputs, pairs, pair_history, pair_results,
@@ -42,7 +45,7 @@ void Simulation::Impl::contact_pass_with() {
 
 void Simulation::Impl::reduce_contacts() {
   reduce_contacts_onto_bodies(incidence, pair_results, wall_results, config.gravity_m_per_s2,
-                              /*pair_loads_summed=*/team == 1, spheres, bodies, team);
+                              pair_loads_in_spheres, spheres, bodies, team);
   contacts = summarise_contacts(pairs, pair_results, wall_candidates, wall_results,
                                 spheres.radius_m, walls.size(), team);
 }

@@ -40,17 +40,9 @@ constexpr std::int64_t kSortEveryRebuilds = 20;
 
 bool Simulation::Impl::needs_rebuild() const {
   if (lists_stale) return true;
-  std::vector<double> chunk_max(static_cast<std::size_t>(std::max(1, team)), 0.0);
-  const int chunks =
-      parallel_chunks(team, spheres.size(), [&](int chunk, std::int64_t begin, std::int64_t end) {
-        double largest = 0.0;
-        for (std::int64_t s = begin; s < end; ++s) {
-          largest = std::max(
-              largest, (spheres.position_m.col(s) - reference_position_m.col(s)).squaredNorm());
-        }
-        chunk_max[chunk] = largest;
-      });
-  const double moved = std::sqrt(*std::max_element(chunk_max.begin(), chunk_max.begin() + chunks));
+  const double moved = std::sqrt(parallel_max(team, spheres.size(), [this](std::int64_t s) {
+    return (spheres.position_m.col(s) - reference_position_m.col(s)).squaredNorm();
+  }));
   const double blade_moved = std::abs(blade_x_m() - reference_blade_x_m);
   return 2.0 * moved >= skin_m || moved + blade_moved >= skin_m;
 }
@@ -71,17 +63,9 @@ void Simulation::Impl::rebuild_contacts() {
   HistoryCarry carry;
   carry.collect(pair_keys, pair_history);
   // Binning needs finite coordinates; the periodic guard check may not have run yet.
-  std::vector<Eigen::Index> first_bad(static_cast<std::size_t>(std::max(1, team)), bodies.size());
-  const int chunks =
-      parallel_chunks(team, bodies.size(), [&](int chunk, std::int64_t begin, std::int64_t end) {
-        for (std::int64_t i = begin; i < end; ++i) {
-          if (!bodies.position_m.col(i).allFinite()) {
-            first_bad[chunk] = i;
-            return;
-          }
-        }
-      });
-  const Eigen::Index bad = *std::min_element(first_bad.begin(), first_bad.begin() + chunks);
+  const Eigen::Index bad = parallel_find_first(team, bodies.size(), [this](std::int64_t i) {
+    return !bodies.position_m.col(i).allFinite();
+  });
   if (bad < bodies.size()) fail("non-finite position", bodies.id[bad]);
   parallel_for(team, bodies.size(), [&](std::int64_t i) { box.wrap(bodies.position_m.col(i)); });
   gather();

@@ -1,8 +1,10 @@
 #pragma once
 // The contact pass: for every listed sphere pair k and every sphere-wall candidate k, evaluate
-// the contact law and write its results at index k of the list's ContactResults, and its own
-// history. Nothing else is written, so the pass runs on any number of threads (or as a GPU
-// kernel) without atomics; the reductions then gather the results per sphere and per body.
+// the contact law and write its results (at index k, and a pair's loads at its two incidence
+// slots) and its own history. Nothing else is written, so the pass runs on any number of
+// threads (or as a GPU kernel) without atomics; the reductions then sum the loads per sphere and
+// per body. On one thread the pair loads may instead be added straight onto the spheres
+// (SphereSums), in the order the reductions would add them.
 
 #include <cmath>
 #include <cstdint>

@@ -74,8 +74,8 @@ struct Simulation::Impl {
   std::vector<ContactHistory> wall_history;
   ContactResults wall_results;
   Incidence incidence;
-  bool slot_loads_current =
-      true;  // pair_results' slots match the last pass (false after SphereSums)
+  bool pair_loads_in_spheres = false;  // the last pass scattered them (SphereSums), not into slots
+  bool slot_loads_current = true;  // the slots hold the last pass's loads (false after a scatter)
   Eigen::Matrix3Xd reference_position_m;  // sphere positions at the last rebuild
   double reference_blade_x_m = 0.0;
   bool lists_stale = true;

@@ -87,21 +87,12 @@ bool Simulation::Impl::escaped(Eigen::Index body, bool& past_end) const {
 }
 
 void Simulation::Impl::remove_escaped() {
-  // Most steps lose nothing: look first (each chunk for its first leaver), and list the bodies
-  // that stay only when one leaves.
+  // Most steps lose nothing: look first, and list the bodies that stay only when one leaves.
   const Eigen::Index n = bodies.size();
-  std::vector<Eigen::Index> first_in_chunk(static_cast<std::size_t>(std::max(1, team)), n);
-  const int chunks = parallel_chunks(team, n, [&](int chunk, std::int64_t begin, std::int64_t end) {
+  const Eigen::Index first_leaving = parallel_find_first(team, n, [this](std::int64_t i) {
     bool past_end = false;
-    for (std::int64_t i = begin; i < end; ++i) {
-      if (escaped(i, past_end)) {
-        first_in_chunk[chunk] = i;
-        return;
-      }
-    }
+    return escaped(i, past_end);
   });
-  const Eigen::Index first_leaving =
-      *std::min_element(first_in_chunk.begin(), first_in_chunk.begin() + chunks);
   if (first_leaving == n) return;
   std::vector<std::int32_t> kept(first_leaving);
   std::iota(kept.begin(), kept.end(), 0);
