@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "contact/contact_law.hpp"
+#include "core/cross.hpp"
 #include "core/parallel_for.hpp"
 #include "geometry/walls.hpp"
 #include "neighbor/sphere_pairs.hpp"
@@ -55,7 +56,7 @@ struct ContactResults {
     touching.assign(static_cast<std::size_t>(contacts), 0);
   }
   // Entry k no longer touches: its loads (in columns `first`, `second`) become zeros again.
-  void clear(std::int64_t k, Eigen::Index first, Eigen::Index second) {
+  POWDERDEM_LOOP_BODY void clear(std::int64_t k, Eigen::Index first, Eigen::Index second) {
     if (!touching[k]) return;  // zeros already
     force_n.col(first).setZero();
     torque_n_m.col(first).setZero();
@@ -99,8 +100,8 @@ struct SlotLoads {
   const Incidence& incidence;
   ContactResults& out;
 
-  void add(std::int64_t k, int, int, const Vector3& force_on_b, const Vector3& torque_on_a,
-           const Vector3& torque_on_b) {
+  POWDERDEM_LOOP_BODY void add(std::int64_t k, int, int, const Vector3& force_on_b,
+                               const Vector3& torque_on_a, const Vector3& torque_on_b) {
     const Eigen::Index slot_a = incidence.slot_of_a[k];
     const Eigen::Index slot_b = incidence.slot_of_b[k];
     // -F and -(a x F): the reduction then adds exactly what subtracting F and a x F from a's
@@ -110,7 +111,9 @@ struct SlotLoads {
     out.force_n.col(slot_b) = force_on_b;
     out.torque_n_m.col(slot_b) = torque_on_b;
   }
-  void clear(std::int64_t k) { out.clear(k, incidence.slot_of_a[k], incidence.slot_of_b[k]); }
+  POWDERDEM_LOOP_BODY void clear(std::int64_t k) {
+    out.clear(k, incidence.slot_of_a[k], incidence.slot_of_b[k]);
+  }
 };
 
 struct SphereSums {
@@ -119,14 +122,14 @@ struct SphereSums {
   Eigen::Matrix3Xd& force_n;
   Eigen::Matrix3Xd& torque_n_m;
 
-  void add(std::int64_t, int a, int b, const Vector3& force_on_b, const Vector3& torque_on_a,
-           const Vector3& torque_on_b) {
+  POWDERDEM_LOOP_BODY void add(std::int64_t, int a, int b, const Vector3& force_on_b,
+                               const Vector3& torque_on_a, const Vector3& torque_on_b) {
     force_n.col(b) += force_on_b;
     force_n.col(a) -= force_on_b;
     torque_n_m.col(b) += torque_on_b;
     torque_n_m.col(a) -= torque_on_a;
   }
-  void clear(std::int64_t k) {
+  POWDERDEM_LOOP_BODY void clear(std::int64_t k) {
     if (!out.touching[k]) return;
     out.contact_radius_m[k] = 0.0;
     out.overlap_m[k] = 0.0;
@@ -161,9 +164,9 @@ POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::Sp
   const Vector3 arm_a = (ra - 0.5 * overlap) * normal;
   const Vector3 arm_b = -(rb - 0.5 * overlap) * normal;
   const Vector3 velocity_a =
-      in.sphere_velocity_m_per_s.col(a) + in.body_angular_velocity_rad_per_s.col(oa).cross(arm_a);
+      in.sphere_velocity_m_per_s.col(a) + cross(in.body_angular_velocity_rad_per_s.col(oa), arm_a);
   const Vector3 velocity_b =
-      in.sphere_velocity_m_per_s.col(b) + in.body_angular_velocity_rad_per_s.col(ob).cross(arm_b);
+      in.sphere_velocity_m_per_s.col(b) + cross(in.body_angular_velocity_rad_per_s.col(ob), arm_b);
   const contact::ContactGeometry geometry{
       normal, overlap, velocity_b - velocity_a, ra * rb / (ra + rb),
       0.5 * (in.body_temperature_k[oa] + in.body_temperature_k[ob])};
@@ -173,8 +176,8 @@ POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::Sp
     loads.clear(k);
     return;
   }
-  loads.add(k, a, b, result.force_on_b_n, arm_a.cross(result.force_on_b_n),
-            arm_b.cross(result.force_on_b_n));
+  loads.add(k, a, b, result.force_on_b_n, cross(arm_a, result.force_on_b_n),
+            cross(arm_b, result.force_on_b_n));
   out.contact_radius_m[k] = result.contact_radius_m;
   out.overlap_m[k] = overlap;
   out.touching[k] = 1;
@@ -197,7 +200,7 @@ POWDERDEM_LOOP_BODY inline void wall(const ContactInputs& in, const WallCandidat
   const int owner = in.sphere_owner[s];
   const Vector3 arm = -(r - 0.5 * overlap) * near.normal;
   const Vector3 velocity =
-      in.sphere_velocity_m_per_s.col(s) + in.body_angular_velocity_rad_per_s.col(owner).cross(arm);
+      in.sphere_velocity_m_per_s.col(s) + cross(in.body_angular_velocity_rad_per_s.col(owner), arm);
   const contact::ContactGeometry geometry{
       near.normal, overlap, velocity - wall.velocity_m_per_s, r,
       0.5 * (in.body_temperature_k[owner] + wall.temperature_k)};
@@ -208,7 +211,7 @@ POWDERDEM_LOOP_BODY inline void wall(const ContactInputs& in, const WallCandidat
     return;
   }
   out.force_n.col(k) = result.force_on_b_n;
-  out.torque_n_m.col(k) = arm.cross(result.force_on_b_n);
+  out.torque_n_m.col(k) = cross(arm, result.force_on_b_n);
   out.contact_radius_m[k] = result.contact_radius_m;
   out.overlap_m[k] = overlap;
   out.touching[k] = 1;

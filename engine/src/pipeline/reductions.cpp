@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/cross.hpp"
 #include "core/parallel_for.hpp"
 
 namespace powderdem {
@@ -55,7 +56,7 @@ void reduce_contacts_onto_bodies(const Incidence& incidence, const ContactResult
       spheres.force_n.col(s) = force;
       spheres.torque_n_m.col(s) = torque;
       body_force += force;
-      body_torque += torque + (spheres.position_m.col(s) - bodies.position_m.col(i)).cross(force);
+      body_torque += torque + cross(spheres.position_m.col(s) - bodies.position_m.col(i), force);
     }
     bodies.force_n.col(i) = body_force;
     bodies.torque_n_m.col(i) = body_torque;
