@@ -23,6 +23,15 @@ inline constexpr std::int64_t kParallelFrom = 2048;
 
 inline int team_size(int threads, std::int64_t n) { return n >= kParallelFrom ? threads : 1; }
 
+// Chunk `chunk` of [0, n) split into `chunks` contiguous parts.
+struct IndexRange {
+  std::int64_t begin;
+  std::int64_t end;
+};
+inline IndexRange chunk_range(std::int64_t n, int chunk, int chunks) {
+  return {n * chunk / chunks, n * (chunk + 1) / chunks};
+}
+
 // parallel_for calls body(i) for i in [0, n) on `threads` threads, statically scheduled. Each
 // thread runs a plain loop over its own contiguous range, on its own copy of the body (a
 // closure of references): GCC keeps the copy's references in registers, whereas a loop written
@@ -31,6 +40,10 @@ inline int team_size(int threads, std::int64_t n) { return n >= kParallelFrom ? 
 template <class Body>
 void run_range(Body body, std::int64_t begin, std::int64_t end) {
   for (std::int64_t i = begin; i < end; ++i) body(i);
+}
+template <class Body>
+void run_range(Body body, IndexRange range) {
+  for (std::int64_t i = range.begin; i < range.end; ++i) body(i);
 }
 
 template <class Body>
@@ -48,7 +61,8 @@ void parallel_for(int threads, std::int64_t n, const Body& body) {
 #else
     const std::int64_t part = 0, parts = 1;
 #endif
-    run_range(body, n * part / parts, n * (part + 1) / parts);
+    const IndexRange range = chunk_range(n, static_cast<int>(part), static_cast<int>(parts));
+    run_range(body, range.begin, range.end);
   }
 }
 
@@ -77,8 +91,10 @@ void for_each_chunk(int chunks, const Body& body) {
 template <class Body>
 int parallel_chunks(int threads, std::int64_t n, const Body& body) {
   const int chunks = chunk_count(threads, n);
-  for_each_chunk(chunks,
-                 [&](int chunk) { body(chunk, n * chunk / chunks, n * (chunk + 1) / chunks); });
+  for_each_chunk(chunks, [&](int chunk) {
+    const IndexRange range = chunk_range(n, chunk, chunks);
+    body(chunk, range.begin, range.end);
+  });
   return chunks;
 }
 
@@ -100,23 +116,6 @@ std::int64_t parallel_find_first(int threads, std::int64_t n, const Test& test) 
         if (i < end) hit[chunk] = i;
       });
   return *std::min_element(hit.begin(), hit.begin() + chunks);
-}
-
-// The largest value(i) over [0, n), 0 when n = 0 (values are taken to be >= 0). A maximum does
-// not depend on grouping: the same bits for any thread count.
-template <class Value>
-double parallel_max(int threads, std::int64_t n, const Value& value) {
-  auto max_in = [&value](std::int64_t begin, std::int64_t end) {
-    double largest = 0.0;
-    for (std::int64_t i = begin; i < end; ++i) largest = std::max(largest, value(i));
-    return largest;
-  };
-  if (chunk_count(threads, n) == 1) return max_in(0, n);
-  std::vector<double> part(static_cast<std::size_t>(chunk_count(threads, n)), 0.0);
-  const int chunks = parallel_chunks(
-      threads, n,
-      [&](int chunk, std::int64_t begin, std::int64_t end) { part[chunk] = max_in(begin, end); });
-  return *std::max_element(part.begin(), part.begin() + chunks);
 }
 
 }  // namespace powderdem

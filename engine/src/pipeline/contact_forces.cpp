@@ -1,3 +1,4 @@
+#include "integrate/velocity_verlet.hpp"
 #include "pipeline/simulation_impl.hpp"
 
 namespace powderdem {
@@ -13,21 +14,24 @@ ContactInputs Simulation::Impl::contact_inputs() const {
           pair_table,
           settings,
           dt_s,
-          adhesion_reach_m,
-          team};
+          adhesion_reach_m};
 }
 
 template <class Law>
 void Simulation::Impl::contact_pass_with() {
   const ContactInputs inputs = contact_inputs();
-  // The scatter wherever the pairs would run on one thread anyway (a team of one, or too few
-  // pairs to split): the same sums without storing and re-reading the loads.
-  pair_loads_in_spheres = team_size(team, static_cast<std::int64_t>(pairs.size())) == 1;
+  const PairContacts pair_contacts{pairs, pair_history, pair_results};
+  const WallContacts wall_contacts{wall_candidates, walls, wall_history, wall_results};
+  const int chunks =
+      chunk_count(team, static_cast<std::int64_t>(pairs.size() + wall_candidates.size()));
+  // The scatter wherever the pass runs on one thread anyway (a team of one, or too few contacts
+  // to split): the same sums without storing and re-reading the loads.
+  pair_loads_in_spheres = chunks == 1;
   if (pair_loads_in_spheres) {
     spheres.force_n.setZero();
     spheres.torque_n_m.setZero();
-    evaluate_pair_contacts<Law>(inputs, pairs, pair_history, pair_results,
-                                SphereSums{pair_results, spheres.force_n, spheres.torque_n_m});
+    evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts,
+                           SphereSums{pair_results, spheres.force_n, spheres.torque_n_m}, 1);
     slot_loads_current = false;
   } else {
     // The slots hold zeros for every pair not touching; after serial steps, which leave them
@@ -37,17 +41,33 @@ void Simulation::Impl::contact_pass_with() {
       pair_results.torque_n_m.setZero();
       slot_loads_current = true;
     }
-    evaluate_pair_contacts<Law>(inputs, pairs, pair_history, pair_results,
-                                SlotLoads{incidence, pair_results});
+    evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts, SlotLoads{incidence, pair_results},
+                           chunks);
   }
-  evaluate_wall_contacts<Law>(inputs, wall_candidates, walls, wall_history, wall_results);
 }
 
-void Simulation::Impl::reduce_contacts() {
-  reduce_contacts_onto_bodies(incidence, pair_results, wall_results, config.gravity_m_per_s2,
-                              pair_loads_in_spheres, spheres, bodies, team);
-  contacts = summarise_contacts(pairs, pair_results, wall_candidates, wall_results,
-                                spheres.radius_m, walls.size(), team);
+// The loads onto spheres and bodies, each body then given its second half kick when
+// `then_kick`, and the pairs' diagnostics scanned: one parallel region.
+void Simulation::Impl::reduce_contacts(bool then_kick) {
+  const ContactLoads loads{incidence, pair_results, wall_results, pair_loads_in_spheres};
+  const std::int64_t body_count = bodies.size();
+  const auto pair_count = static_cast<std::int64_t>(pairs.size());
+  const int chunks = chunk_count(team, std::max(body_count, pair_count));
+  const double half_dt_s = 0.5 * dt_s;
+  pair_scans.assign(static_cast<std::size_t>(chunks), OverlapScan{});
+  for_each_chunk(chunks, [&](int chunk) {
+    const IndexRange bodies_range = chunk_range(body_count, chunk, chunks);
+    for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i)
+      reduce_onto_body(loads, config.gravity_m_per_s2, spheres, bodies, i);
+    if (then_kick) {
+      for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i)
+        half_kick_body(bodies, half_dt_s, i);
+    }
+    pair_scans[chunk] = scan_pair_overlaps(pairs, pair_results, spheres.radius_m,
+                                           chunk_range(pair_count, chunk, chunks));
+  });
+  contacts =
+      summarise_contacts(pair_scans, wall_candidates, wall_results, spheres.radius_m, walls.size());
 }
 
 void Simulation::Impl::select_contact_law() {

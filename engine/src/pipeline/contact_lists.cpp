@@ -40,9 +40,7 @@ constexpr std::int64_t kSortEveryRebuilds = 20;
 
 bool Simulation::Impl::needs_rebuild() const {
   if (lists_stale) return true;
-  const double moved = std::sqrt(parallel_max(team, spheres.size(), [this](std::int64_t s) {
-    return (spheres.position_m.col(s) - reference_position_m.col(s)).squaredNorm();
-  }));
+  const double moved = std::sqrt(motion.largest_displacement_sq_m2);
   const double blade_moved = std::abs(blade_x_m() - reference_blade_x_m);
   return 2.0 * moved >= skin_m || moved + blade_moved >= skin_m;
 }

@@ -81,7 +81,6 @@ struct ContactInputs {
   const contact::ContactSettings& settings;
   double dt_s;
   double adhesion_reach_m;  // how far past touching an adhesive contact can persist
-  int threads;
 };
 
 // The sphere-wall candidates of the last list rebuild, ordered by sphere.
@@ -219,29 +218,40 @@ POWDERDEM_LOOP_BODY inline void wall(const ContactInputs& in, const WallCandidat
 
 }  // namespace contact_pass
 
-template <class Law, class Loads>
-void evaluate_pair_contacts(const ContactInputs& in, const neighbor::SpherePairs& pairs,
-                            std::vector<contact::ContactHistory>& history, ContactResults& out,
-                            Loads loads) {
-  const auto n = static_cast<std::int64_t>(pairs.size());
-  if constexpr (Loads::kSerial) {
-    for (std::int64_t k = 0; k < n; ++k)
-      contact_pass::pair<Law>(in, pairs, history[k], out, loads, k);
-  } else {
-    parallel_for(in.threads, n, [&](std::int64_t k) POWDERDEM_LOOP_BODY {
-      contact_pass::pair<Law>(in, pairs, history[k], out, loads, k);
-    });
-  }
-}
+// The pass's lists and what it writes for them.
+struct PairContacts {
+  const neighbor::SpherePairs& pairs;
+  std::vector<contact::ContactHistory>& history;
+  ContactResults& results;
+};
+struct WallContacts {
+  const WallCandidates& candidates;
+  const std::vector<Wall>& walls;
+  std::vector<contact::ContactHistory>& history;
+  ContactResults& results;
+};
 
-template <class Law>
-void evaluate_wall_contacts(const ContactInputs& in, const WallCandidates& candidates,
-                            const std::vector<Wall>& walls,
-                            std::vector<contact::ContactHistory>& history, ContactResults& out) {
-  parallel_for(in.threads, static_cast<std::int64_t>(candidates.size()),
-               [&](std::int64_t k) POWDERDEM_LOOP_BODY {
-                 contact_pass::wall<Law>(in, candidates, walls, history[k], out, k);
-               });
+// The contact pass over pairs and wall candidates, split into `chunks` (one thread each, in one
+// parallel region): each chunk evaluates its share of the pairs, then its share of the walls.
+// SphereSums needs one chunk.
+template <class Law, class Loads>
+void evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
+                       const WallContacts& walls, Loads loads, int chunks) {
+  const auto pair_count = static_cast<std::int64_t>(pairs.pairs.size());
+  const auto wall_count = static_cast<std::int64_t>(walls.candidates.size());
+  for_each_chunk(chunks, [&](int chunk) {
+    run_range(
+        [&](std::int64_t k) POWDERDEM_LOOP_BODY {
+          contact_pass::pair<Law>(in, pairs.pairs, pairs.history[k], pairs.results, loads, k);
+        },
+        chunk_range(pair_count, chunk, chunks));
+    run_range(
+        [&](std::int64_t k) POWDERDEM_LOOP_BODY {
+          contact_pass::wall<Law>(in, walls.candidates, walls.walls, walls.history[k],
+                                  walls.results, k);
+        },
+        chunk_range(wall_count, chunk, chunks));
+  });
 }
 
 }  // namespace powderdem

@@ -3,27 +3,100 @@
 // onto bodies, and the diagnostics scanned from the per-contact arrays in list order. Each sphere
 // and each body is written by one thread, and each sums its terms in ascending contact order
 // (pairs, then walls): the same additions in the same order as a serial scatter over the lists,
-// for any thread count.
+// for any thread count. The kernels here work on one body or one range; the step composes them
+// into one parallel region with the second half kick (step.cpp).
 
+#include <algorithm>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "core/cross.hpp"
+#include "core/parallel_for.hpp"
 #include "neighbor/sphere_pairs.hpp"
 #include "pipeline/contact_pass.hpp"
 #include "powderdem/state.hpp"
 
 namespace powderdem {
 
-// Force and torque on each sphere, summed over its row of the incidence list (stored in the
-// sphere arrays), then onto its body with gravity: torques about the body's centre. One pass
-// over the bodies, each body and its spheres written by one thread. `pair_loads_summed`: the
-// contact pass already added the pair loads to the sphere arrays (SphereSums, one thread).
-void reduce_contacts_onto_bodies(const Incidence& incidence, const ContactResults& pairs,
-                                 const ContactResults& walls, const Vector3& gravity_m_per_s2,
-                                 bool pair_loads_summed, SphereArrays& spheres, BodyArrays& bodies,
-                                 int threads);
+// Where the loads of the contact pass are. `pair_loads_summed`: the pass already added the pair
+// loads to the sphere arrays (SphereSums, one thread), so only the walls remain.
+struct ContactLoads {
+  const Incidence& incidence;
+  const ContactResults& pairs;
+  const ContactResults& walls;
+  bool pair_loads_summed;
+};
+
+// Force and torque on each sphere of body i, summed over its row of the incidence list (stored in
+// the sphere arrays), then onto the body with gravity: torques about the body's centre.
+POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
+                                                 const Vector3& gravity_m_per_s2,
+                                                 SphereArrays& spheres, BodyArrays& bodies,
+                                                 std::int64_t i) {
+  Vector3 body_force = bodies.mass_kg[i] * gravity_m_per_s2;
+  Vector3 body_torque = Vector3::Zero();
+  const int first = bodies.first_sphere[i];
+  for (int s = first; s < first + bodies.sphere_count[i]; ++s) {
+    Vector3 force = Vector3::Zero();
+    Vector3 torque = Vector3::Zero();
+    if (loads.pair_loads_summed) {
+      force = spheres.force_n.col(s);
+      torque = spheres.torque_n_m.col(s);
+    } else {
+      for (std::int32_t slot = loads.incidence.pair_first[s];
+           slot < loads.incidence.pair_first[s + 1]; ++slot) {
+        force += loads.pairs.force_n.col(slot);
+        torque += loads.pairs.torque_n_m.col(slot);
+      }
+    }
+    for (std::int32_t k = loads.incidence.wall_first[s]; k < loads.incidence.wall_first[s + 1];
+         ++k) {
+      force += loads.walls.force_n.col(k);
+      torque += loads.walls.torque_n_m.col(k);
+    }
+    spheres.force_n.col(s) = force;
+    spheres.torque_n_m.col(s) = torque;
+    body_force += force;
+    body_torque += torque + cross(spheres.position_m.col(s) - bodies.position_m.col(i), force);
+  }
+  bodies.force_n.col(i) = body_force;
+  bodies.torque_n_m.col(i) = body_torque;
+}
+
+// Contact count and largest overlap (relative to the smaller radius) of a run of contacts; the
+// first contact in list order to reach the maximum wins.
+struct OverlapScan {
+  std::int64_t count = 0;
+  double max_ratio = 0.0;
+  std::int64_t max_sphere = -1;
+
+  void note(double overlap_m, double smaller_radius_m, std::int64_t sphere) {
+    ++count;
+    consider(overlap_m, smaller_radius_m, sphere);
+  }
+  void consider(double overlap_m, double smaller_radius_m, std::int64_t sphere) {
+    const double ratio = overlap_m / smaller_radius_m;
+    if (ratio > max_ratio) {
+      max_ratio = ratio;
+      max_sphere = sphere;
+    }
+  }
+  // `later` covers contacts after this scan's: it wins only with a strictly larger overlap.
+  void append(const OverlapScan& later) {
+    count += later.count;
+    if (later.max_ratio > max_ratio) {
+      max_ratio = later.max_ratio;
+      max_sphere = later.max_sphere;
+    }
+  }
+};
+
+OverlapScan scan_pair_overlaps(const neighbor::SpherePairs& pairs,
+                               const ContactResults& pair_results,
+                               const Eigen::VectorXd& sphere_radius_m, IndexRange range);
 
 struct ContactSummary {
   std::int64_t contact_count = 0;        // sphere-sphere and sphere-wall contacts touching
@@ -32,10 +105,10 @@ struct ContactSummary {
   std::vector<Vector3> wall_force_n;     // the force the spheres exert on each wall
 };
 
-ContactSummary summarise_contacts(const neighbor::SpherePairs& pairs,
-                                  const ContactResults& pair_results, const WallCandidates& walls,
-                                  const ContactResults& wall_results,
-                                  const Eigen::VectorXd& sphere_radius_m, std::size_t wall_count,
-                                  int threads);
+// The summary from the scans of consecutive ranges of pairs (in list order) and the wall
+// contacts.
+ContactSummary summarise_contacts(std::span<const OverlapScan> pair_scans,
+                                  const WallCandidates& walls, const ContactResults& wall_results,
+                                  const Eigen::VectorXd& sphere_radius_m, std::size_t wall_count);
 
 }  // namespace powderdem

@@ -104,7 +104,7 @@ void Simulation::Impl::start() {
   team = resolve_threads(threads);
   rebuild_contacts();  // gathers the sphere state itself
   run_contact_pass();
-  reduce_contacts();
+  reduce_contacts(false);
   check_overlap();
 }
 

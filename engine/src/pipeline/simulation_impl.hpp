@@ -77,6 +77,15 @@ struct Simulation::Impl {
   bool pair_loads_in_spheres = false;  // the last pass scattered them (SphereSums), not into slots
   bool slot_loads_current = true;  // the slots hold the last pass's loads (false after a scatter)
   Eigen::Matrix3Xd reference_position_m;  // sphere positions at the last rebuild
+  // What the motion pass found: the first body outside the domain (the body count: none) and the
+  // largest squared sphere displacement since the last rebuild; per chunk, then combined.
+  struct MotionScan {
+    std::int64_t first_leaving;
+    double largest_displacement_sq_m2;
+  };
+  std::vector<MotionScan> motion_scans;
+  MotionScan motion{0, 0.0};
+  std::vector<OverlapScan> pair_scans;  // the reductions' per-chunk scans
   double reference_blade_x_m = 0.0;
   bool lists_stale = true;
 
@@ -104,17 +113,18 @@ struct Simulation::Impl {
   // the stages (step.cpp), in their order
   void advance();
   void move_blade();
-  void kick_and_drift();
+  void kick_drift_gather();
   void remove_escaped();
-  void gather();
   void update_lists();
   void run_contact_pass() { (this->*contact_pass)(); }
-  void reduce_contacts();
-  void second_kick();
+  void reduce_and_kick();
   void advance_clock();
   void check_overlap();
   void check_state();
 
+  void gather();  // every sphere's position and velocity from its body
+  void gather_sphere(std::int64_t s, std::int64_t owner);
+  void reduce_contacts(bool then_kick);
   double blade_x_m() const { return blade ? blade->front_x_m() : 0.0; }
   bool escaped(Eigen::Index body, bool& past_end) const;
   // Keeps the bodies at `order`, in that order, and their spheres; the lists go stale.

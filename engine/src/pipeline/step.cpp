@@ -15,13 +15,11 @@ namespace powderdem {
 void Simulation::Impl::build_stages() {
   stages.clear();
   if (blade) stages.push_back({"blade motion", &Impl::move_blade});
-  stages.push_back({"kick and drift", &Impl::kick_and_drift});
+  stages.push_back({"kick, drift, gather", &Impl::kick_drift_gather});
   stages.push_back({"removal", &Impl::remove_escaped});
-  stages.push_back({"gather", &Impl::gather});
   stages.push_back({"lists", &Impl::update_lists});
   stages.push_back({"contact pass", &Impl::run_contact_pass});
-  stages.push_back({"reductions", &Impl::reduce_contacts});
-  stages.push_back({"second kick", &Impl::second_kick});
+  stages.push_back({"reductions, kick", &Impl::reduce_and_kick});
   stages.push_back({"clock", &Impl::advance_clock});
   stages.push_back({"overlap guard", &Impl::check_overlap});
   stages.push_back({"state guard", &Impl::check_state, config.guards.check_interval_steps});
@@ -52,21 +50,67 @@ void Simulation::Impl::move_blade() {
   walls.back() = blade->wall(time_s);
 }
 
-void Simulation::Impl::kick_and_drift() { half_kick_and_drift(bodies, dt_s, team); }
+// The first half kick and the drift of every body, its spheres gathered, and on the way the
+// first body to leave the domain and the largest sphere displacement since the lists were built.
+// One parallel region: each chunk of bodies runs the four loops over its own bodies and their
+// spheres (separate loops, so that each stays a tight one).
+void Simulation::Impl::kick_drift_gather() {
+  const Eigen::Index n = bodies.size();
+  // The reference positions belong to the current lists; stale lists are rebuilt anyway.
+  const bool track_displacement = !lists_stale;
+  const double half_dt_s = 0.5 * dt_s;
+  const int chunks = chunk_count(team, n);
+  motion_scans.assign(static_cast<std::size_t>(chunks), MotionScan{n, 0.0});
+  for_each_chunk(chunks, [&](int chunk) {
+    const IndexRange range = chunk_range(n, chunk, chunks);
+    if (range.begin == range.end) return;
+    for (std::int64_t i = range.begin; i < range.end; ++i) {
+      half_kick_body(bodies, half_dt_s, i);
+      drift_body(bodies, dt_s, i);
+    }
+    const std::int64_t first_sphere = bodies.first_sphere[range.begin];
+    const std::int64_t end_sphere =
+        bodies.first_sphere[range.end - 1] + bodies.sphere_count[range.end - 1];
+    for (std::int64_t s = first_sphere; s < end_sphere; ++s) gather_sphere(s, spheres.owner[s]);
+    MotionScan& scan = motion_scans[chunk];
+    for (std::int64_t i = range.begin; i < range.end; ++i) {
+      bool past_end = false;
+      if (escaped(i, past_end)) {
+        scan.first_leaving = i;
+        break;
+      }
+    }
+    if (!track_displacement) return;
+    double largest_sq_m2 = 0.0;
+    for (std::int64_t s = first_sphere; s < end_sphere; ++s) {
+      largest_sq_m2 = std::max(
+          largest_sq_m2, (spheres.position_m.col(s) - reference_position_m.col(s)).squaredNorm());
+    }
+    scan.largest_displacement_sq_m2 = largest_sq_m2;
+  });
+  motion = MotionScan{n, 0.0};
+  for (const MotionScan& scan : motion_scans) {
+    motion.first_leaving = std::min(motion.first_leaving, scan.first_leaving);
+    motion.largest_displacement_sq_m2 =
+        std::max(motion.largest_displacement_sq_m2, scan.largest_displacement_sq_m2);
+  }
+}
 
-void Simulation::Impl::second_kick() { half_kick(bodies, dt_s, team); }
+void Simulation::Impl::reduce_and_kick() { reduce_contacts(true); }
 
 void Simulation::Impl::advance_clock() {
   time_s += dt_s;
   ++step;
 }
 
+void Simulation::Impl::gather_sphere(std::int64_t s, std::int64_t owner) {
+  spheres.position_m.col(s) = bodies.position_m.col(owner);
+  spheres.velocity_m_per_s.col(s) = bodies.velocity_m_per_s.col(owner);
+}
+
 void Simulation::Impl::gather() {
-  parallel_for(team, spheres.size(), [this](std::int64_t s) POWDERDEM_LOOP_BODY {
-    const int owner = spheres.owner[s];
-    spheres.position_m.col(s) = bodies.position_m.col(owner);
-    spheres.velocity_m_per_s.col(s) = bodies.velocity_m_per_s.col(owner);
-  });
+  parallel_for(team, spheres.size(),
+               [this](std::int64_t s) POWDERDEM_LOOP_BODY { gather_sphere(s, spheres.owner[s]); });
 }
 
 void Simulation::Impl::update_lists() {
@@ -87,13 +131,11 @@ bool Simulation::Impl::escaped(Eigen::Index body, bool& past_end) const {
 }
 
 void Simulation::Impl::remove_escaped() {
-  // Most steps lose nothing: look first, and list the bodies that stay only when one leaves.
+  // Most steps lose nothing (the motion pass looked): the bodies that stay are listed only when
+  // one leaves.
   const Eigen::Index n = bodies.size();
-  const Eigen::Index first_leaving = parallel_find_first(team, n, [this](std::int64_t i) {
-    bool past_end = false;
-    return escaped(i, past_end);
-  });
-  if (first_leaving == n) return;
+  const Eigen::Index first_leaving = motion.first_leaving;
+  if (first_leaving >= n) return;
   std::vector<std::int32_t> kept(first_leaving);
   std::iota(kept.begin(), kept.end(), 0);
   bool past_end = false;
