@@ -13,6 +13,7 @@ add_library(powderdem_engine
   src/pipeline/simulation_state.cpp
   src/pipeline/step.cpp
   src/pipeline/time_step.cpp
+  src/shapes/mass_properties.cpp
 )
 target_include_directories(powderdem_engine
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -3,6 +3,7 @@
 // builds a SimulationConfig from the Protobuf `Scene`, checks every value and resolves derived
 // quantities (A_n from a target restitution, the time step) before the engine sees it.
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -10,6 +11,9 @@
 #include <variant>
 #include <vector>
 
+#include <Eigen/Geometry>
+
+#include "powderdem/shape.hpp"
 #include "powderdem/units.hpp"
 
 namespace powderdem {
@@ -78,12 +82,25 @@ struct Blade {
   double stop_x_m = std::numeric_limits<double>::infinity();
 };
 
+// Spheres, or rigid clumps when `shapes` is given: each body of the population then takes one of
+// the shapes (drawn uniformly) in a random orientation, and its diameter is the equivalent
+// (volume) diameter.
 struct Population {
   std::string name;
   int material = 0;
   double diameter_min_m = 29.2e-6;
   double diameter_max_m = 30.0e-6;
   double temperature_k = 393.0;
+  std::vector<ClumpShape> shapes;  // empty: spheres
+
+  bool clumps() const { return !shapes.empty(); }
+  // The largest distance from a body's centre of mass to its surface, per unit equivalent
+  // diameter: 0.5 for spheres.
+  double bounding_radius_per_diameter() const {
+    double largest = 0.5;
+    for (const ClumpShape& shape : shapes) largest = std::max(largest, shape.bounding_radius);
+    return clumps() ? largest : 0.5;
+  }
 };
 
 struct Box {
@@ -121,8 +138,10 @@ struct ExplicitParticle {
   Vector3 position_m = Vector3::Zero();
   Vector3 velocity_m_per_s = Vector3::Zero();
   Vector3 angular_velocity_rad_per_s = Vector3::Zero();
-  double radius_m = 15e-6;
+  double radius_m = 15e-6;  // half the equivalent diameter for clumps
   double temperature_k = 393.0;
+  int shape = 0;  // index into the population's shapes (clump populations only)
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body frame to world
 };
 struct ExplicitInsertion {
   std::vector<ExplicitParticle> particles;

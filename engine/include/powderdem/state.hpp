@@ -27,7 +27,10 @@ template <class T>
 void resize(std::vector<T>& values, Eigen::Index n) {
   values.resize(static_cast<std::size_t>(n));
 }
-inline void resize(Eigen::Matrix3Xd& values, Eigen::Index n) { values.conservativeResize(3, n); }
+template <int Rows>
+void resize(Eigen::Matrix<double, Rows, Eigen::Dynamic>& values, Eigen::Index n) {
+  values.conservativeResize(Rows, n);
+}
 inline void resize(Eigen::VectorXd& values, Eigen::Index n) { values.conservativeResize(n); }
 
 template <class T>
@@ -36,8 +39,10 @@ std::vector<T> select(const std::vector<T>& values, const std::vector<std::int32
   for (std::size_t k = 0; k < order.size(); ++k) picked[k] = values[order[k]];
   return picked;
 }
-inline Eigen::Matrix3Xd select(const Eigen::Matrix3Xd& values,
-                               const std::vector<std::int32_t>& order) {
+template <int Rows>
+Eigen::Matrix<double, Rows, Eigen::Dynamic> select(
+    const Eigen::Matrix<double, Rows, Eigen::Dynamic>& values,
+    const std::vector<std::int32_t>& order) {
   return values(Eigen::all, order);
 }
 inline Eigen::VectorXd select(const Eigen::VectorXd& values,
@@ -100,7 +105,9 @@ struct BodyArrays : FieldRegistry<BodyArrays> {
   Eigen::Matrix3Xd force_n;     // of the last force evaluation: the next half kick uses it
   Eigen::Matrix3Xd torque_n_m;  // likewise
   Eigen::VectorXd mass_kg;
-  Eigen::VectorXd moment_of_inertia_kg_m2;  // isotropic: spheres
+  Eigen::Matrix3Xd principal_inertia_kg_m2;  // the moments about the body-frame axes
+  Eigen::Matrix4Xd orientation;              // unit quaternion (w, x, y, z), body frame to world
+  std::vector<std::int32_t> shape;           // into the population's shapes; -1: a sphere
   Eigen::VectorXd temperature_k;
   std::vector<std::int32_t> first_sphere;  // select_fields leaves the old sphere indices
   std::vector<std::int32_t> sphere_count;
@@ -119,7 +126,9 @@ struct BodyArrays : FieldRegistry<BodyArrays> {
     visit("force_n", state, self.force_n);
     visit("torque_n_m", state, self.torque_n_m);
     visit("mass_kg", state, self.mass_kg);
-    visit("moment_of_inertia_kg_m2", state, self.moment_of_inertia_kg_m2);
+    visit("principal_inertia_kg_m2", state, self.principal_inertia_kg_m2);
+    visit("orientation", state, self.orientation);
+    visit("shape", state, self.shape);
     visit("temperature_k", state, self.temperature_k);
     visit("first_sphere", state, self.first_sphere);
     visit("sphere_count", state, self.sphere_count);
@@ -130,6 +139,7 @@ struct SphereArrays : FieldRegistry<SphereArrays> {
   std::vector<std::int32_t> owner;  // body index
   std::vector<std::int32_t> material;
   Eigen::VectorXd radius_m;
+  Eigen::Matrix3Xd offset_m;  // from the owner's centre of mass, in the body frame
   // Gathered from the owner before each force evaluation.
   Eigen::Matrix3Xd position_m;
   Eigen::Matrix3Xd velocity_m_per_s;
@@ -147,6 +157,7 @@ struct SphereArrays : FieldRegistry<SphereArrays> {
     visit("owner", state, self.owner);
     visit("material", state, self.material);
     visit("radius_m", state, self.radius_m);
+    visit("offset_m", state, self.offset_m);
     visit("position_m", work, self.position_m);
     visit("velocity_m_per_s", work, self.velocity_m_per_s);
     visit("force_n", work, self.force_n);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "geometry/periodic_box.hpp"
 #include "insertion/random.hpp"
@@ -12,6 +13,37 @@ namespace powderdem {
 namespace {
 
 double sphere_volume(double radius) { return 4.0 / 3.0 * units::pi * radius * radius * radius; }
+
+// A uniformly distributed rotation (Shoemake's method).
+Eigen::Quaterniond random_orientation(Random& random) {
+  const double u1 = random.uniform();
+  const double u2 = 2.0 * units::pi * random.uniform();
+  const double u3 = 2.0 * units::pi * random.uniform();
+  const double a = std::sqrt(1.0 - u1);
+  const double b = std::sqrt(u1);
+  return {a * std::sin(u2), a * std::cos(u2), b * std::sin(u3), b * std::cos(u3)};
+}
+
+// A body of the population with equivalent radius r at `centre`: a sphere, or a clump of a
+// uniformly drawn shape in a uniformly random orientation. Sphere populations draw nothing more
+// from `random`.
+NewParticle new_body(const SimulationConfig& config, int population_index, const Vector3& centre,
+                     double radius, Random& random) {
+  const Population& population = config.populations[population_index];
+  NewParticle p;
+  p.population = population_index;
+  p.position_m = centre;
+  p.radius_m = radius;
+  p.bounding_radius_m = radius;
+  p.temperature_k = population.temperature_k;
+  if (population.clumps()) {
+    const auto count = static_cast<int>(population.shapes.size());
+    p.shape = std::min(count - 1, static_cast<int>(random.uniform() * count));
+    p.orientation = random_orientation(random);
+    p.bounding_radius_m = 2.0 * radius * population.shapes[p.shape].bounding_radius;
+  }
+  return p;
+}
 
 // A uniform grid over the domain for overlap checks during random insertion.
 class OccupancyGrid {
@@ -46,7 +78,7 @@ class OccupancyGrid {
           if (!inside) continue;
           for (int j : cells_[flat(other)]) {
             const Vector3 separation = placed_[j].position_m - centre;
-            const double reach = radius + placed_[j].radius_m;
+            const double reach = radius + placed_[j].bounding_radius_m;
             if ((separation + box_.image_shift(separation)).squaredNorm() < reach * reach)
               return true;
           }
@@ -98,6 +130,8 @@ InsertionReport::Entry insert_random_box(const SimulationConfig& config,
   const PeriodicBox box(config.domain);
   double largest = 0.0;
   for (const Population& p : config.populations) largest = std::max(largest, p.diameter_max_m);
+  for (const Population& p : config.populations)
+    largest = std::max(largest, 2.0 * p.bounding_radius_per_diameter() * p.diameter_max_m);
   OccupancyGrid grid(box, largest, placed);
   Random random(spec.seed);
 
@@ -119,7 +153,11 @@ InsertionReport::Entry insert_random_box(const SimulationConfig& config,
     const Population& population = config.populations[spec.shares[share].population];
     const double radius =
         0.5 * random.uniform(population.diameter_min_m, population.diameter_max_m);
-    const Box inner = centre_region(spec.region, radius, box);
+    // A clump's shape and orientation are drawn with its size; its bounding sphere keeps it clear
+    // of the others and of the region's faces.
+    const NewParticle body =
+        new_body(config, spec.shares[share].population, Vector3::Zero(), radius, random);
+    const Box inner = centre_region(spec.region, body.bounding_radius_m, box);
     // Several tries at one size, so that a crowded region does not bias the size distribution.
     bool done = false;
     for (int trial = 0; trial < 64 && attempts < spec.max_attempts && !done; ++trial, ++attempts) {
@@ -127,9 +165,9 @@ InsertionReport::Entry insert_random_box(const SimulationConfig& config,
       for (int axis = 0; axis < 3; ++axis)
         centre[axis] = random.uniform(inner.lower_m[axis], inner.upper_m[axis]);
       box.wrap(centre);
-      if (grid.overlaps(centre, radius)) continue;
-      placed.push_back({spec.shares[share].population, centre, Vector3::Zero(), Vector3::Zero(),
-                        radius, population.temperature_k});
+      if (grid.overlaps(centre, body.bounding_radius_m)) continue;
+      placed.push_back(body);
+      placed.back().position_m = centre;
       grid.add(static_cast<int>(placed.size()) - 1);
       volume[share] += sphere_volume(radius);
       total += sphere_volume(radius);
@@ -162,10 +200,14 @@ InsertionReport::Entry insert_lattice(const SimulationConfig& config, const Latt
   for (int k = 0; k < sites[2] && count < spec.max_count; ++k) {
     for (int j = 0; j < sites[1] && count < spec.max_count; ++j) {
       for (int i = 0; i < sites[0] && count < spec.max_count; ++i) {
-        NewParticle p;
-        p.population = spec.population;
-        p.radius_m = 0.5 * random.uniform(population.diameter_min_m, population.diameter_max_m);
-        p.temperature_k = population.temperature_k;
+        const double radius =
+            0.5 * random.uniform(population.diameter_min_m, population.diameter_max_m);
+        NewParticle p = new_body(config, spec.population, Vector3::Zero(), radius, random);
+        if (p.shape >= 0 && spec.spacing_m - 2.0 * spec.jitter_m < 2.0 * p.bounding_radius_m) {
+          throw std::invalid_argument(
+              "lattice insertion: the spacing less twice the jitter is smaller than a clump's "
+              "bounding diameter, so clumps could overlap");
+        }
         const Vector3 site =
             spec.region.lower_m + spec.spacing_m * Vector3(i + 0.5, j + 0.5, k + 0.5);
         for (int axis = 0; axis < 3; ++axis) {
@@ -183,12 +225,28 @@ InsertionReport::Entry insert_lattice(const SimulationConfig& config, const Latt
   return {"lattice", count, total, capped ? "reached max_count" : "filled every lattice site"};
 }
 
-InsertionReport::Entry insert_explicit(const ExplicitInsertion& spec,
+InsertionReport::Entry insert_explicit(const SimulationConfig& config,
+                                       const ExplicitInsertion& spec,
                                        std::vector<NewParticle>& placed) {
   double total = 0.0;
   for (const ExplicitParticle& e : spec.particles) {
-    placed.push_back({e.population, e.position_m, e.velocity_m_per_s, e.angular_velocity_rad_per_s,
-                      e.radius_m, e.temperature_k});
+    const Population& population = config.populations[e.population];
+    NewParticle p;
+    p.population = e.population;
+    p.position_m = e.position_m;
+    p.velocity_m_per_s = e.velocity_m_per_s;
+    p.angular_velocity_rad_per_s = e.angular_velocity_rad_per_s;
+    p.radius_m = e.radius_m;
+    p.bounding_radius_m = e.radius_m;
+    p.temperature_k = e.temperature_k;
+    if (population.clumps()) {
+      if (e.shape < 0 || e.shape >= static_cast<int>(population.shapes.size()))
+        throw std::invalid_argument("explicit particle: shape index outside the population's");
+      p.shape = e.shape;
+      p.orientation = e.orientation.normalized();
+      p.bounding_radius_m = 2.0 * e.radius_m * population.shapes[e.shape].bounding_radius;
+    }
+    placed.push_back(p);
     total += sphere_volume(e.radius_m);
   }
   return {"explicit", static_cast<std::int64_t>(spec.particles.size()), total,
@@ -208,7 +266,7 @@ std::vector<NewParticle> insert_particles(const SimulationConfig& config, Insert
           if constexpr (std::is_same_v<Spec, LatticeInsertion>)
             return insert_lattice(config, spec, placed);
           if constexpr (std::is_same_v<Spec, ExplicitInsertion>)
-            return insert_explicit(spec, placed);
+            return insert_explicit(config, spec, placed);
         },
         insertion));
   }

@@ -1,24 +1,92 @@
 #pragma once
-// Velocity Verlet for bodies with an isotropic moment of inertia: a half kick, a drift, forces,
-// a half kick. The kernels update one body; the step runs them inside its fused body loops
-// (step.cpp), each body updated by one thread.
+// Velocity Verlet for rigid bodies: a half kick, a drift, forces, a half kick. Spheres (shape -1)
+// take the isotropic fast path: omega += (dt/2) T / I, no orientation. Clumps keep their
+// orientation q and integrate rotation by the symplectic splitting of the free rigid body into
+// rotations about the principal axes (Dullweber, Leimkuhler and McLachlan 1997, J. Chem. Phys.
+// 107, 5840; the "NO_SQUISH" family of Miller et al. 2002): each sub-rotation is exact, so the
+// angular momentum's magnitude is kept to round-off and the energy error stays bounded. The
+// kernels update one body; the step runs them inside its fused body loops (step.cpp).
+
+#include <Eigen/Geometry>
 
 #include "core/parallel_for.hpp"
 #include "powderdem/state.hpp"
+#include "powderdem/units.hpp"
 
 namespace powderdem {
 
-// v += (dt/2) F/m and omega += (dt/2) T/I.
+inline Eigen::Quaterniond orientation_of(const BodyArrays& bodies, std::int64_t i) {
+  const auto q = bodies.orientation.col(i);
+  return {q[0], q[1], q[2], q[3]};
+}
+
+inline void set_orientation(BodyArrays& bodies, std::int64_t i, const Eigen::Quaterniond& q) {
+  bodies.orientation.col(i) << q.w(), q.x(), q.y(), q.z();
+}
+
+// L_body = I omega_body, from the world-frame angular velocity.
+inline Vector3 body_angular_momentum(const BodyArrays& bodies, const Eigen::Matrix3d& rotation,
+                                     std::int64_t i) {
+  return bodies.principal_inertia_kg_m2.col(i).cwiseProduct(
+      rotation.transpose() * bodies.angular_velocity_rad_per_s.col(i));
+}
+
+// v += (dt/2) F/m and L += (dt/2) T (omega += (dt/2) T/I for spheres).
 POWDERDEM_LOOP_BODY inline void half_kick_body(BodyArrays& bodies, double half_dt_s,
                                                std::int64_t i) {
   bodies.velocity_m_per_s.col(i) += (half_dt_s / bodies.mass_kg[i]) * bodies.force_n.col(i);
-  bodies.angular_velocity_rad_per_s.col(i) +=
-      (half_dt_s / bodies.moment_of_inertia_kg_m2[i]) * bodies.torque_n_m.col(i);
+  if (bodies.shape[i] < 0) {
+    bodies.angular_velocity_rad_per_s.col(i) +=
+        (half_dt_s / bodies.principal_inertia_kg_m2(0, i)) * bodies.torque_n_m.col(i);
+    return;
+  }
+  const Eigen::Matrix3d rotation = orientation_of(bodies, i).toRotationMatrix();
+  const Vector3 momentum = body_angular_momentum(bodies, rotation, i) +
+                           half_dt_s * (rotation.transpose() * bodies.torque_n_m.col(i));
+  bodies.angular_velocity_rad_per_s.col(i) =
+      rotation * momentum.cwiseQuotient(bodies.principal_inertia_kg_m2.col(i));
 }
 
-// x += dt v.
+// The free rotation of a clump over dt: about body axes x, y for dt/2, z for dt, y, x for dt/2.
+// About axis k the body-frame momentum turns by -theta and the body by +theta, with
+// theta = tau L_k / I_k exact because L_k stays fixed in that sub-flow.
+inline void rotate_free(BodyArrays& bodies, double dt_s, std::int64_t i) {
+  Eigen::Quaterniond q = orientation_of(bodies, i);
+  const Vector3 inertia = bodies.principal_inertia_kg_m2.col(i);
+  Vector3 momentum = body_angular_momentum(bodies, q.toRotationMatrix(), i);
+  auto turn = [&](int axis, double tau) {
+    const double theta = tau * momentum[axis] / inertia[axis];
+    const Vector3 e = Vector3::Unit(axis);
+    momentum = Eigen::AngleAxisd(-theta, e) * momentum;
+    q = q * Eigen::Quaterniond(Eigen::AngleAxisd(theta, e));
+  };
+  turn(0, 0.5 * dt_s);
+  turn(1, 0.5 * dt_s);
+  turn(2, dt_s);
+  turn(1, 0.5 * dt_s);
+  turn(0, 0.5 * dt_s);
+  q.normalize();
+  set_orientation(bodies, i, q);
+  bodies.angular_velocity_rad_per_s.col(i) = q.toRotationMatrix() * momentum.cwiseQuotient(inertia);
+}
+
+// x += dt v, and a clump's rotation.
 POWDERDEM_LOOP_BODY inline void drift_body(BodyArrays& bodies, double dt_s, std::int64_t i) {
   bodies.position_m.col(i) += dt_s * bodies.velocity_m_per_s.col(i);
+  if (bodies.shape[i] >= 0) rotate_free(bodies, dt_s, i);
+}
+
+// Translational plus rotational kinetic energy, J.
+inline double kinetic_energy_j(const BodyArrays& bodies, std::int64_t i) {
+  const double translation = 0.5 * bodies.mass_kg[i] * bodies.velocity_m_per_s.col(i).squaredNorm();
+  if (bodies.shape[i] < 0) {
+    return translation + 0.5 * bodies.principal_inertia_kg_m2(0, i) *
+                             bodies.angular_velocity_rad_per_s.col(i).squaredNorm();
+  }
+  const Vector3 omega_body = orientation_of(bodies, i).toRotationMatrix().transpose() *
+                             bodies.angular_velocity_rad_per_s.col(i);
+  return translation +
+         0.5 * bodies.principal_inertia_kg_m2.col(i).dot(omega_body.cwiseProduct(omega_body));
 }
 
 }  // namespace powderdem

@@ -11,7 +11,10 @@ namespace powderdem::neighbor {
 std::array<int, 3> CellList::cell_of(const Vector3& position) const {
   std::array<int, 3> cell{};
   for (int axis = 0; axis < 3; ++axis) {
-    const int index = static_cast<int>(std::floor((position[axis] - lower_[axis]) / width_[axis]));
+    int index = static_cast<int>(std::floor((position[axis] - lower_[axis]) / width_[axis]));
+    // A clump's sphere may stick out of the box although its body's centre was wrapped: along a
+    // periodic axis it belongs to the cell of its image.
+    if (periodic_[axis]) index = ((index % dims_[axis]) + dims_[axis]) % dims_[axis];
     cell[axis] = std::clamp(index, 0, dims_[axis] - 1);
   }
   return cell;
@@ -112,6 +115,7 @@ void CellList::find_pairs(const PairQuery& q, SpherePairs& out) {
   const double reach = 2.0 * q.radius_m.maxCoeff() + q.margin_m;
   lower_ = q.box.lower();
   for (int axis = 0; axis < 3; ++axis) {
+    periodic_[axis] = q.box.periodic(axis);
     const double length = q.box.length()[axis];
     dims_[axis] = std::clamp(static_cast<int>(std::floor(length / reach)), 1, 1 << 10);
     width_[axis] = length / dims_[axis];

@@ -13,7 +13,8 @@ namespace powderdem::neighbor {
 
 class CellList {
  public:
-  // Positions must have been wrapped into the box along its periodic axes.
+  // Positions may lie outside the box along its periodic axes (spheres of clumps whose centres
+  // were wrapped): they are binned by their image inside it.
   void find_pairs(const PairQuery& query, SpherePairs& out);
 
   // The spheres of the last search cell by cell, in the order the search visits the cells.
@@ -30,6 +31,7 @@ class CellList {
   void search_cells(const PairQuery& query, int first_cell, int end_cell, SpherePairs& out) const;
 
   std::array<int, 3> dims_{1, 1, 1};
+  std::array<bool, 3> periodic_{false, false, false};
   Vector3 lower_ = Vector3::Zero();
   Vector3 width_ = Vector3::Ones();
   std::vector<std::int32_t> cell_start_;  // CSR offsets into sorted_

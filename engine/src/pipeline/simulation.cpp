@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include "integrate/velocity_verlet.hpp"
 #include "pipeline/simulation_impl.hpp"
 #include "powderdem/errors.hpp"
 #include "powderdem/parallel.hpp"
@@ -74,14 +75,23 @@ void Simulation::Impl::derive_parameters() {
 
 void Simulation::Impl::add_bodies(const std::vector<NewParticle>& particles) {
   const Eigen::Index n = static_cast<Eigen::Index>(particles.size());
+  Eigen::Index sphere_total = 0;
+  for (const NewParticle& p : particles) {
+    sphere_total += p.shape < 0
+                        ? 1
+                        : static_cast<Eigen::Index>(
+                              config.populations[p.population].shapes[p.shape].sphere_count());
+  }
   resize_fields(bodies, n);
-  resize_fields(spheres, n);
+  resize_fields(spheres, sphere_total);
+  std::int32_t next_sphere = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const NewParticle& p = particles[i];
-    const int material = config.populations[p.population].material;
+    const Population& population = config.populations[p.population];
+    const int material = population.material;
+    const double density = config.materials[material].density_kg_per_m3;
     const double r = p.radius_m;
-    const double mass =
-        config.materials[material].density_kg_per_m3 * 4.0 / 3.0 * units::pi * r * r * r;
+    const double mass = density * 4.0 / 3.0 * units::pi * r * r * r;
     bodies.id[i] = next_id++;
     bodies.population[i] = p.population;
     bodies.position_m.col(i) = p.position_m;
@@ -90,13 +100,35 @@ void Simulation::Impl::add_bodies(const std::vector<NewParticle>& particles) {
     bodies.force_n.col(i).setZero();
     bodies.torque_n_m.col(i).setZero();
     bodies.mass_kg[i] = mass;
-    bodies.moment_of_inertia_kg_m2[i] = 0.4 * mass * r * r;
+    bodies.shape[i] = p.shape;
+    bodies.orientation.col(i) << p.orientation.w(), p.orientation.x(), p.orientation.y(),
+        p.orientation.z();
     bodies.temperature_k[i] = p.temperature_k;
-    bodies.first_sphere[i] = static_cast<std::int32_t>(i);
-    bodies.sphere_count[i] = 1;
-    spheres.owner[i] = static_cast<std::int32_t>(i);
-    spheres.material[i] = material;
-    spheres.radius_m[i] = r;
+    bodies.first_sphere[i] = next_sphere;
+    if (p.shape < 0) {
+      bodies.principal_inertia_kg_m2.col(i).setConstant(0.4 * mass * r * r);
+      bodies.sphere_count[i] = 1;
+      spheres.owner[next_sphere] = static_cast<std::int32_t>(i);
+      spheres.material[next_sphere] = material;
+      spheres.radius_m[next_sphere] = r;
+      spheres.offset_m.col(next_sphere).setZero();
+      ++next_sphere;
+      continue;
+    }
+    // The shape is given at an equivalent diameter of 1 m: lengths scale with d, the inertia
+    // with rho d^5. The mass is the clump's own (its volume is that of the equivalent sphere).
+    const ClumpShape& shape = population.shapes[p.shape];
+    const double d = 2.0 * r;
+    bodies.principal_inertia_kg_m2.col(i) =
+        density * std::pow(d, 5) * shape.principal_inertia_per_density;
+    bodies.sphere_count[i] = static_cast<std::int32_t>(shape.sphere_count());
+    for (std::size_t u = 0; u < shape.sphere_count(); ++u) {
+      spheres.owner[next_sphere] = static_cast<std::int32_t>(i);
+      spheres.material[next_sphere] = material;
+      spheres.radius_m[next_sphere] = d * shape.sphere_radius[u];
+      spheres.offset_m.col(next_sphere) = d * shape.sphere_offset[u];
+      ++next_sphere;
+    }
   }
 }
 
@@ -152,10 +184,7 @@ Diagnostics Simulation::diagnostics() const {
   d.phase = s.phase();
   d.body_count = s.bodies.size();
   for (Eigen::Index i = 0; i < s.bodies.size(); ++i) {
-    d.kinetic_energy_j +=
-        0.5 * s.bodies.mass_kg[i] * s.bodies.velocity_m_per_s.col(i).squaredNorm() +
-        0.5 * s.bodies.moment_of_inertia_kg_m2[i] *
-            s.bodies.angular_velocity_rad_per_s.col(i).squaredNorm();
+    d.kinetic_energy_j += kinetic_energy_j(s.bodies, i);
     d.max_speed_m_per_s = std::max(d.max_speed_m_per_s, s.bodies.velocity_m_per_s.col(i).norm());
   }
   d.mean_temperature_k = s.bodies.size() > 0 ? s.bodies.temperature_k.mean() : 0.0;

@@ -117,10 +117,11 @@ struct Loader {
     if (it == archive.integers.end()) throw ConfigError("checkpoint", "missing array " + name);
     return it->second;
   }
-  void field(const std::string& name, Eigen::Matrix3Xd& values) const {
+  template <int Rows>
+  void field(const std::string& name, Eigen::Matrix<double, Rows, Eigen::Dynamic>& values) const {
     const auto& v = reals(name);
-    values =
-        Eigen::Map<const Eigen::Matrix3Xd>(v.data(), 3, static_cast<Eigen::Index>(v.size() / 3));
+    values = Eigen::Map<const Eigen::Matrix<double, Rows, Eigen::Dynamic>>(
+        v.data(), Rows, static_cast<Eigen::Index>(v.size() / Rows));
   }
   void field(const std::string& name, Eigen::VectorXd& values) const {
     const auto& v = reals(name);

@@ -3,6 +3,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "core/cross.hpp"
 #include "integrate/velocity_verlet.hpp"
 #include "pipeline/simulation_impl.hpp"
 #include "powderdem/errors.hpp"
@@ -68,10 +69,10 @@ void Simulation::Impl::kick_drift_gather() {
       half_kick_body(bodies, half_dt_s, i);
       drift_body(bodies, dt_s, i);
     }
+    for (std::int64_t i = range.begin; i < range.end; ++i) gather_body(i);
     const std::int64_t first_sphere = bodies.first_sphere[range.begin];
     const std::int64_t end_sphere =
         bodies.first_sphere[range.end - 1] + bodies.sphere_count[range.end - 1];
-    for (std::int64_t s = first_sphere; s < end_sphere; ++s) gather_sphere(s, spheres.owner[s]);
     MotionScan& scan = motion_scans[chunk];
     for (std::int64_t i = range.begin; i < range.end; ++i) {
       bool past_end = false;
@@ -103,14 +104,26 @@ void Simulation::Impl::advance_clock() {
   ++step;
 }
 
-void Simulation::Impl::gather_sphere(std::int64_t s, std::int64_t owner) {
-  spheres.position_m.col(s) = bodies.position_m.col(owner);
-  spheres.velocity_m_per_s.col(s) = bodies.velocity_m_per_s.col(owner);
+// A sphere's world position and velocity: its body's, plus for a clump the rotated offset
+// arm a = R offset and omega x a.
+void Simulation::Impl::gather_body(std::int64_t i) {
+  const int first = bodies.first_sphere[i];
+  if (bodies.shape[i] < 0) {
+    spheres.position_m.col(first) = bodies.position_m.col(i);
+    spheres.velocity_m_per_s.col(first) = bodies.velocity_m_per_s.col(i);
+    return;
+  }
+  const Eigen::Matrix3d rotation = orientation_of(bodies, i).toRotationMatrix();
+  for (int s = first; s < first + bodies.sphere_count[i]; ++s) {
+    const Vector3 arm = rotation * spheres.offset_m.col(s);
+    spheres.position_m.col(s) = bodies.position_m.col(i) + arm;
+    spheres.velocity_m_per_s.col(s) =
+        bodies.velocity_m_per_s.col(i) + cross(bodies.angular_velocity_rad_per_s.col(i), arm);
+  }
 }
 
 void Simulation::Impl::gather() {
-  parallel_for(team, spheres.size(),
-               [this](std::int64_t s) POWDERDEM_LOOP_BODY { gather_sphere(s, spheres.owner[s]); });
+  parallel_for(team, bodies.size(), [this](std::int64_t i) POWDERDEM_LOOP_BODY { gather_body(i); });
 }
 
 void Simulation::Impl::update_lists() {

@@ -21,14 +21,24 @@ TimeStepEstimate estimate_time_step(const SimulationConfig& config) {
       estimate.limiting_contact = label;
     }
   };
+  // The smallest sphere that can touch, paired with its own mass as a solid sphere. For a clump
+  // that is lighter than the clump itself, so the estimate errs short: an off-centre contact on a
+  // clump sees an effective mass below the clump's.
+  auto contact_radius_of = [](const Population& p) {
+    double r = 0.5 * p.diameter_min_m;
+    for (const ClumpShape& shape : p.shapes) {
+      for (const double u : shape.sphere_radius) r = std::min(r, p.diameter_min_m * u);
+    }
+    return r;
+  };
   auto mass_of = [&](const Population& p) {
-    const double r = 0.5 * p.diameter_min_m;
+    const double r = contact_radius_of(p);
     return config.materials[p.material].density_kg_per_m3 * 4.0 / 3.0 * units::pi * r * r * r;
   };
 
   for (const Population& p : config.populations) {
     const Material& m = config.materials[p.material];
-    const double r = 0.5 * p.diameter_min_m;
+    const double r = contact_radius_of(p);
     const double shear = m.youngs_modulus_pa / (2.0 * (1.0 + m.poisson_ratio));
     estimate.rayleigh_time_s =
         std::min(estimate.rayleigh_time_s, units::pi * r * std::sqrt(m.density_kg_per_m3 / shear) /
@@ -37,7 +47,7 @@ TimeStepEstimate estimate_time_step(const SimulationConfig& config) {
       const Material& n = config.materials[q.material];
       const double mp = mass_of(p);
       const double mq = mass_of(q);
-      consider_contact({mp * mq / (mp + mq), contact::effective_radius(r, 0.5 * q.diameter_min_m),
+      consider_contact({mp * mq / (mp + mq), contact::effective_radius(r, contact_radius_of(q)),
                         contact::effective_youngs_modulus(m.youngs_modulus_pa, m.poisson_ratio,
                                                           n.youngs_modulus_pa, n.poisson_ratio)},
                        p.name + " - " + q.name);

@@ -22,7 +22,7 @@ class SceneBuilder {
     config_.domain.periodic_x = false;
     config_.domain.periodic_y = false;
     config_.materials = {Material{}};
-    config_.populations = {Population{"pa12", 0, 2.0 * kRadius, 2.0 * kRadius, 393.0}};
+    config_.populations = {Population{"pa12", 0, 2.0 * kRadius, 2.0 * kRadius, 393.0, {}}};
     config_.models.tangential = TangentialModel::kNone;
     config_.models.adhesion = AdhesionModel::kNone;
     config_.models.thermal_softening = false;
@@ -67,7 +67,7 @@ class SceneBuilder {
   int add_population(const Material& material) {
     config_.materials.push_back(material);
     const int m = static_cast<int>(config_.materials.size()) - 1;
-    config_.populations.push_back({material.name, m, 2.0 * kRadius, 2.0 * kRadius, 393.0});
+    config_.populations.push_back({material.name, m, 2.0 * kRadius, 2.0 * kRadius, 393.0, {}});
     return static_cast<int>(config_.populations.size()) - 1;
   }
 

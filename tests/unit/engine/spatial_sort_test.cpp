@@ -88,7 +88,7 @@ TEST(SpatialSort, BodiesKeepTheirStateUnderTheirIds) {
     EXPECT_EQ(b.temperature_k[i], site.temperature_k);
     EXPECT_EQ(b.population[i], site.population);
     EXPECT_DOUBLE_EQ(b.mass_kg[i], mass);
-    EXPECT_DOUBLE_EQ(b.moment_of_inertia_kg_m2[i], 0.4 * mass * r * r);
+    EXPECT_DOUBLE_EQ(b.principal_inertia_kg_m2(0, i), 0.4 * mass * r * r);
     ASSERT_EQ(b.sphere_count[i], 1);
     const int sphere = b.first_sphere[i];
     EXPECT_EQ(s.owner[sphere], i);
