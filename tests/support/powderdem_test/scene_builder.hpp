@@ -79,8 +79,38 @@ class SceneBuilder {
     Population& p = config_.populations[static_cast<std::size_t>(population)];
     p.diameter_min_m = std::min(p.diameter_min_m, 2.0 * radius_m);
     p.diameter_max_m = std::max(p.diameter_max_m, 2.0 * radius_m);
-    particles_.push_back(
-        {population, position, velocity, angular_velocity, radius_m, temperature_k});
+    ExplicitParticle particle;
+    particle.population = population;
+    particle.position_m = position;
+    particle.velocity_m_per_s = velocity;
+    particle.angular_velocity_rad_per_s = angular_velocity;
+    particle.radius_m = radius_m;
+    particle.temperature_k = temperature_k;
+    particles_.push_back(particle);
+    return *this;
+  }
+
+  // A population of clumps of material 0 (equivalent diameter 2 kRadius); returns its index.
+  int add_clump_population(std::vector<ClumpShape> shapes) {
+    Population p = config_.populations.front();
+    p.name = "clumps";
+    p.shapes = std::move(shapes);
+    config_.populations.push_back(std::move(p));
+    return static_cast<int>(config_.populations.size()) - 1;
+  }
+  // A clump of `population`'s shape `shape` with equivalent radius kRadius.
+  SceneBuilder& clump(int population, int shape, const Vector3& position,
+                      const Eigen::Quaterniond& orientation, const Vector3& velocity,
+                      const Vector3& angular_velocity) {
+    ExplicitParticle particle;
+    particle.population = population;
+    particle.shape = shape;
+    particle.position_m = position;
+    particle.orientation = orientation;
+    particle.velocity_m_per_s = velocity;
+    particle.angular_velocity_rad_per_s = angular_velocity;
+    particle.radius_m = kRadius;
+    particles_.push_back(particle);
     return *this;
   }
 
