@@ -12,6 +12,7 @@
 
 #include "powderdem/collision.hpp"
 #include "powderdem/scene/scene.hpp"
+#include "powderdem/scene/shapes.hpp"
 #include "powderdem/time_step.hpp"
 #include "scene_internal.hpp"
 
@@ -34,6 +35,11 @@ std::string brief(double value) {
 
 [[noreturn]] void reject(const std::string& path, const std::string& reason) {
   throw ConfigError(path, reason);
+}
+
+// The diameter of the sphere that holds the population's largest body: its diameter for spheres.
+double bounding_diameter_m(const Population& p) {
+  return 2.0 * p.bounding_radius_per_diameter() * p.diameter_max_m;
 }
 
 double positive(double value, const std::string& path) {
@@ -311,8 +317,29 @@ class Resolver {
       p.diameter_max_m = at_least(in.diameter_max_m(), join(path, "diameter_max_m"),
                                   p.diameter_min_m, "diameter_min_m");
       p.temperature_k = positive(in.temperature_k(), join(path, "temperature_k"));
+      convert_shapes(in, path, p);
       largest_diameter_m_ = std::max(largest_diameter_m_, p.diameter_max_m);
       c.populations.push_back(p);
+    }
+  }
+
+  static void convert_shapes(const v1::Population& in, const std::string& path, Population& p) {
+    switch (in.shapes_case()) {
+      case v1::Population::kShapeLibrary: {
+        const std::string library_path = join(path, "shape_library");
+        const auto& shapes = in.shape_library().shapes();
+        if (shapes.empty() || shapes.size() > kMaxShapesPerLibrary) {
+          reject(join(library_path, "shapes"),
+                 "a library needs 1 to " + std::to_string(kMaxShapesPerLibrary) + " shapes");
+        }
+        for (int s = 0; s < shapes.size(); ++s)
+          p.shapes.push_back(from_proto(shapes[s], join(library_path, indexed("shapes", s))));
+        break;
+      }
+      case v1::Population::kBundledShapes:
+        p.shapes = load_bundled_shapes(in.bundled_shapes(), join(path, "bundled_shapes"));
+        break;
+      case v1::Population::SHAPES_NOT_SET: break;
     }
   }
 
@@ -460,12 +487,12 @@ class Resolver {
           positive(in.shares(s).volume_fraction(), join(share_path, "volume_fraction"));
       r.shares.push_back({population, fraction});
       total += fraction;
-      largest_m = std::max(largest_m, c.populations[population].diameter_max_m);
+      largest_m = std::max(largest_m, bounding_diameter_m(c.populations[population]));
     }
     for (auto& share : r.shares) share.volume_fraction /= total;
     // Centres keep a radius from every face of the region.
     r.region = convert_region(in.region(), join(path, "region"), c.domain, largest_m,
-                              "the largest diameter inserted");
+                              "the largest (bounding) diameter inserted");
     r.seed = in.seed();
     r.max_attempts = at_least_one(in.max_attempts(), join(path, "max_attempts"));
     return r;
@@ -478,8 +505,8 @@ class Resolver {
     l.jitter_m = non_negative(in.jitter_m(), join(path, "jitter_m"));
     // Neighbouring sites, each jittered towards the other, must not overlap.
     l.spacing_m = at_least(in.spacing_m(), join(path, "spacing_m"),
-                           c.populations[l.population].diameter_max_m + 2.0 * l.jitter_m,
-                           "the population's largest diameter + 2 x jitter_m");
+                           bounding_diameter_m(c.populations[l.population]) + 2.0 * l.jitter_m,
+                           "the population's largest (bounding) diameter + 2 x jitter_m");
     l.velocity_amplitude_m_per_s =
         non_negative(in.velocity_amplitude_m_per_s(), join(path, "velocity_amplitude_m_per_s"));
     l.max_count = at_least_one(in.max_count(), join(path, "max_count"));
@@ -508,6 +535,26 @@ class Resolver {
       out.velocity_m_per_s = to_vector(p.velocity_m_per_s());
       out.angular_velocity_rad_per_s = to_vector(p.angular_velocity_rad_per_s());
       out.temperature_k = positive(p.temperature_k(), join(particle_path, "temperature_k"));
+      if (population.clumps()) {
+        out.shape = p.shape();
+        if (out.shape < 0 || out.shape >= static_cast<int>(population.shapes.size())) {
+          reject(join(particle_path, "shape"), "must index one of the population's " +
+                                                   std::to_string(population.shapes.size()) +
+                                                   " shapes");
+        }
+        if (p.has_orientation()) {
+          const auto& q = p.orientation();
+          out.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+          const double norm = out.orientation.norm();
+          if (!(std::abs(norm - 1.0) < 1e-3))
+            reject(join(particle_path, "orientation"),
+                   "must be a unit quaternion (w, x, y, z), to within 1e-3");
+          out.orientation.normalize();
+        }
+      } else if (p.shape() != 0 || p.has_orientation()) {
+        reject(join(particle_path, p.shape() != 0 ? "shape" : "orientation"),
+               "only for particles of a clump population");
+      }
       e.particles.push_back(out);
     }
     return e;
