@@ -1,6 +1,7 @@
 #include "powderdem/io/run_file.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <numeric>
 #include <variant>
@@ -113,11 +114,22 @@ struct RunFile::Impl {
     hdf5::write_string_attribute(group.get(), "phase", phase_name(sim.phase()));
 
     const BodyArrays& bodies = sim.bodies();
+    const SphereArrays& spheres = sim.spheres();
     const auto count = static_cast<hsize_t>(bodies.size());
-    // A body is one sphere today; a clump would need its own notion of size here.
+    // A sphere's radius, or a clump's equivalent radius (that of the sphere of equal volume).
     std::vector<double> radius(count);
-    for (hsize_t i = 0; i < count; ++i) radius[i] = sim.spheres().radius_m[bodies.first_sphere[i]];
-    // Eigen's 3 x N column-major storage is exactly the N x 3 row-major layout of the datasets.
+    bool clumps = false;
+    for (hsize_t i = 0; i < count; ++i) {
+      const std::int32_t first = bodies.first_sphere[i];
+      if (bodies.shape[i] < 0) {
+        radius[i] = spheres.radius_m[first];
+        continue;
+      }
+      clumps = true;
+      const double density = sim.config().materials[spheres.material[first]].density_kg_per_m3;
+      radius[i] = std::cbrt(3.0 * bodies.mass_kg[i] / (4.0 * units::pi * density));
+    }
+    // Eigen's k x N column-major storage is exactly the N x k row-major layout of the datasets.
     write_field(group.get(), snapshot_field::position, count, bodies.position_m.data());
     write_field(group.get(), snapshot_field::velocity, count, bodies.velocity_m_per_s.data());
     write_field(group.get(), snapshot_field::angular_velocity, count,
@@ -126,12 +138,25 @@ struct RunFile::Impl {
     write_field(group.get(), snapshot_field::temperature, count, bodies.temperature_k.data());
     write_field(group.get(), snapshot_field::population, count, bodies.population.data());
     write_field(group.get(), snapshot_field::id, count, bodies.id.data());
+    write_field(group.get(), snapshot_field::orientation, count, bodies.orientation.data());
+    write_field(group.get(), snapshot_field::shape, count, bodies.shape.data());
+    const auto sphere_count = clumps ? static_cast<hsize_t>(spheres.size()) : hsize_t{0};
+    if (clumps) {
+      const Handle sphere_group = hdf5::create_group(group.get(), "spheres");
+      std::vector<std::int64_t> body_id(sphere_count);
+      for (hsize_t s = 0; s < sphere_count; ++s) body_id[s] = bodies.id[spheres.owner[s]];
+      write_field(sphere_group.get(), sphere_field::position, sphere_count,
+                  spheres.position_m.data());
+      write_field(sphere_group.get(), sphere_field::radius, sphere_count, spheres.radius_m.data());
+      write_field(sphere_group.get(), sphere_field::body_id, sphere_count, body_id.data());
+      write_polyvertex(sphere_count);
+    }
     group.close();
     write_polyvertex(count);
     flush();
 
-    grids.push_back(
-        {std::string("/snapshots/") + name, sim.time_s(), static_cast<std::int64_t>(count)});
+    grids.push_back({std::string("/snapshots/") + name, sim.time_s(),
+                     static_cast<std::int64_t>(count), static_cast<std::int64_t>(sphere_count)});
     write_xdmf(xdmf_path, path.filename().string(), grids);
   }
 

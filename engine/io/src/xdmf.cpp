@@ -1,5 +1,6 @@
 #include "xdmf.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -35,29 +36,28 @@ void write_data_item(std::ostream& xml, const std::string& h5_file_name, const s
   xml << escape_xml(h5_file_name) << ':' << dataset << "</DataItem>\n";
 }
 
-void write_field_item(std::ostream& xml, const std::string& h5_file_name, const XdmfGrid& grid,
-                      const SnapshotField& field) {
-  write_data_item(xml, h5_file_name, grid.group + '/' + std::string(field.name), grid.body_count,
-                  field.components, field.number);
-}
-
-void write_grid(std::ostream& xml, const XdmfGrid& grid, const std::string& h5_file_name) {
-  xml << "      <Grid Name=\"" << grid.group.substr(grid.group.rfind('/') + 1)
-      << "\" GridType=\"Uniform\">\n"
-      << "        <Time Value=\"" << grid.time_s << "\"/>\n"
-      << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << grid.body_count
+// One snapshot as a grid of points: the group's `fields`, the first being the positions.
+template <std::size_t N>
+void write_grid(std::ostream& xml, const std::string& name, double time_s, const std::string& group,
+                std::int64_t count, const std::array<SnapshotField, N>& fields,
+                const std::string& h5_file_name) {
+  xml << "      <Grid Name=\"" << name << "\" GridType=\"Uniform\">\n"
+      << "        <Time Value=\"" << time_s << "\"/>\n"
+      << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << count
       << "\" NodesPerElement=\"1\">\n";
-  write_data_item(xml, h5_file_name, polyvertex_dataset(grid.body_count), grid.body_count, 1,
-                  Number::kInt32);
+  write_data_item(xml, h5_file_name, polyvertex_dataset(count), count, 1, Number::kInt32);
   xml << "        </Topology>\n"
       << "        <Geometry GeometryType=\"XYZ\">\n";
-  write_field_item(xml, h5_file_name, grid, snapshot_field::position);
+  write_data_item(xml, h5_file_name, group + '/' + std::string(fields[0].name), count, 3,
+                  fields[0].number);
   xml << "        </Geometry>\n";
-  for (const SnapshotField& field : snapshot_field::all) {
-    if (field.name == snapshot_field::position.name) continue;
+  for (std::size_t f = 1; f < N; ++f) {
+    const SnapshotField& field = fields[f];
+    if (field.components != 1 && field.components != 3) continue;
     xml << "        <Attribute Name=\"" << field.name << "\" AttributeType=\""
         << (field.components == 3 ? "Vector" : "Scalar") << "\" Center=\"Node\">\n";
-    write_field_item(xml, h5_file_name, grid, field);
+    write_data_item(xml, h5_file_name, group + '/' + std::string(field.name), count,
+                    field.components, field.number);
     xml << "        </Attribute>\n";
   }
   xml << "      </Grid>\n";
@@ -78,10 +78,23 @@ void write_xdmf(const std::filesystem::path& xdmf_path, const std::string& h5_fi
       << "  <Domain>\n"
       << "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const XdmfGrid& grid : grids) {
-    if (grid.body_count > 0) write_grid(xml, grid, h5_file_name);
+    if (grid.body_count == 0) continue;
+    write_grid(xml, grid.group.substr(grid.group.rfind('/') + 1), grid.time_s, grid.group,
+               grid.body_count, snapshot_field::all, h5_file_name);
   }
-  xml << "    </Grid>\n"
-      << "  </Domain>\n"
+  xml << "    </Grid>\n";
+  const bool any_spheres =
+      std::any_of(grids.begin(), grids.end(), [](const XdmfGrid& g) { return g.sphere_count > 0; });
+  if (any_spheres) {
+    xml << "    <Grid Name=\"spheres\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const XdmfGrid& grid : grids) {
+      if (grid.sphere_count == 0) continue;
+      write_grid(xml, grid.group.substr(grid.group.rfind('/') + 1) + "_spheres", grid.time_s,
+                 grid.group + "/spheres", grid.sphere_count, sphere_field::all, h5_file_name);
+    }
+    xml << "    </Grid>\n";
+  }
+  xml << "  </Domain>\n"
       << "</Xdmf>\n";
 
   std::filesystem::path temporary = xdmf_path;

@@ -13,7 +13,7 @@ namespace powderdem::io {
 
 enum class Number { kFloat64, kInt32, kInt64 };
 
-// One per-body dataset of a snapshot: N values, or N x 3 when `components` is 3.
+// One per-body (or per-sphere) dataset of a snapshot: N values, or N x `components`.
 struct SnapshotField {
   std::string_view name;
   std::string_view unit;
@@ -29,9 +29,22 @@ inline constexpr SnapshotField radius{"radius", "m", 1, Number::kFloat64};
 inline constexpr SnapshotField temperature{"temperature", "K", 1, Number::kFloat64};
 inline constexpr SnapshotField population{"population", "1", 1, Number::kInt32};
 inline constexpr SnapshotField id{"id", "1", 1, Number::kInt64};
+// Unit quaternion (w, x, y, z), body frame to world; the identity for spheres. HDF5 only: XDMF
+// has no attribute type for four components.
+inline constexpr SnapshotField orientation{"orientation", "1", 4, Number::kFloat64};
+inline constexpr SnapshotField shape{"shape", "1", 1, Number::kInt32};  // -1: a sphere
 inline constexpr std::array all{position,   velocity, angular_velocity, radius, temperature,
-                                population, id};
+                                population, id,       orientation,      shape};
 }  // namespace snapshot_field
+
+// The spheres of every body, written (in /snapshots/<n>/spheres) when the snapshot has clumps, so
+// that ParaView shows each clump as the spheres it is made of.
+namespace sphere_field {
+inline constexpr SnapshotField position{"position", "m", 3, Number::kFloat64};
+inline constexpr SnapshotField radius{"radius", "m", 1, Number::kFloat64};
+inline constexpr SnapshotField body_id{"body_id", "1", 1, Number::kInt64};
+inline constexpr std::array all{position, radius, body_id};
+}  // namespace sphere_field
 
 // The XDMF 3 reader (ParaView's default) makes no cells for a Polyvertex topology without
 // connectivity, so points would not render; the run file therefore holds 0, 1, ..., n - 1 here,
@@ -42,12 +55,14 @@ struct XdmfGrid {
   std::string group;  // HDF5 path of the snapshot group, "/snapshots/000000"
   double time_s;
   std::int64_t body_count;
+  std::int64_t sphere_count = 0;  // of its "spheres" subgroup; 0: none written
 };
 
-// Writes the temporal collection of `grids` to `xdmf_path`, referencing the datasets in the file
-// `h5_file_name` (relative to the sidecar's directory). Snapshots without bodies are left out:
-// readers fail on empty arrays. Replaces the sidecar atomically, so a viewer reloading it never
-// sees half a file.
+// Writes the temporal collection of `grids` to `xdmf_path` ("particles", one point per body) and,
+// when any snapshot has them, a second one of the clumps' spheres ("spheres"), referencing the
+// datasets in the file `h5_file_name` (relative to the sidecar's directory). Snapshots without
+// bodies are left out: readers fail on empty arrays. Replaces the sidecar atomically, so a viewer
+// reloading it never sees half a file.
 void write_xdmf(const std::filesystem::path& xdmf_path, const std::string& h5_file_name,
                 const std::vector<XdmfGrid>& grids);
 

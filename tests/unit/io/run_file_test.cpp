@@ -56,9 +56,13 @@ void check_snapshot(hid_t file, int index, const Expected& e) {
   for (const char* vector : {"position", "velocity", "angular_velocity"}) {
     EXPECT_EQ(shape(file, in_group(vector)), (std::vector<hsize_t>{n, 3})) << vector;
   }
-  for (const char* scalar : {"radius", "temperature", "population", "id"}) {
+  for (const char* scalar : {"radius", "temperature", "population", "id", "shape"}) {
     EXPECT_EQ(shape(file, in_group(scalar)), (std::vector<hsize_t>{n})) << scalar;
   }
+  EXPECT_EQ(shape(file, in_group("orientation")), (std::vector<hsize_t>{n, 4}));
+  EXPECT_TRUE(
+      same_bits(read<double>(file, in_group("orientation")), e.bodies.orientation.data(), 4 * n));
+  EXPECT_TRUE(same_bits(read<std::int32_t>(file, in_group("shape")), e.bodies.shape.data(), n));
   // Row i of position is body i's (x, y, z), exactly.
   const auto position = read<double>(file, in_group("position"));
   for (std::size_t i = 0; i < n; ++i) {
@@ -196,12 +200,52 @@ TEST(RunFile, WritesSnapshotsSeriesAndEventsThatReadBack) {
   const XdmfSummary summary = summarize_xdmf(xml);
   ASSERT_EQ(summary.times_s.size(), 3u);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(summary.times_s[k], expected[k].time_s);
-  EXPECT_EQ(summary.references.size(), 3u * 8u);  // connectivity, position and six attributes
+  // Connectivity, position and seven attributes; orientation (four components) is HDF5 only.
+  EXPECT_EQ(summary.references.size(), 3u * 9u);
+  EXPECT_EQ(xml.find("Name=\"spheres\""), std::string::npos);  // spheres only: no sphere grid
   for (const std::string& reference : summary.references) {
     const std::size_t colon = reference.find(':');
     ASSERT_NE(colon, std::string::npos) << reference;
     EXPECT_EQ(reference.substr(0, colon), "run.h5");
     EXPECT_TRUE(exists(file.get(), reference.substr(colon + 1))) << reference;
+  }
+}
+
+// A clump is written as one body (equivalent radius, orientation, shape) and as the spheres it is
+// made of, in a second grid of the sidecar.
+TEST(RunFile, ClumpsAreWrittenAsBodiesAndAsTheirSpheres) {
+  testing::ScratchDir dir;
+  SimulationConfig config = testing::resting_spheres();
+  Population clumps = testing::test_population();
+  clumps.name = "clumps";
+  clumps.shapes.push_back(make_clump_shape("pair", {Vector3(0, 0, -5e-6), Vector3(0, 0, 5e-6)},
+                                           {7e-6, 7e-6}, 64, 2000));
+  config.populations.push_back(clumps);
+  ExplicitParticle clump = testing::particle({250e-6, 150e-6, 100e-6});
+  clump.population = 1;
+  clump.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Vector3::UnitX()));
+  std::get<ExplicitInsertion>(config.insertions.front()).particles.push_back(clump);
+  const Simulation sim(config);
+  { RunFile(dir / "run.h5", "{}").write_snapshot(sim); }
+
+  const testing::H5Object file = testing::open_read_only(dir / "run.h5");
+  const std::string group = "/snapshots/000000";
+  const auto shapes = read<std::int32_t>(file.get(), group + "/shape");
+  EXPECT_EQ(shapes, (std::vector<std::int32_t>{-1, -1, -1, -1, 0}));
+  const auto radius = read<double>(file.get(), group + "/radius");
+  EXPECT_NEAR(radius[4], 15e-6, 1e-12);  // the equivalent radius
+  const auto q = read<double>(file.get(), group + "/orientation");
+  EXPECT_NEAR(q[4 * 4 + 1], std::sin(0.25), 1e-15);
+  EXPECT_EQ(shape(file.get(), group + "/spheres/position"), (std::vector<hsize_t>{6, 3}));
+  EXPECT_TRUE(same_bits(read<double>(file.get(), group + "/spheres/position"),
+                        sim.spheres().position_m.data(), 18));
+  const auto owner = read<std::int64_t>(file.get(), group + "/spheres/body_id");
+  EXPECT_EQ(owner[4], owner[5]);
+  EXPECT_EQ(owner[4], sim.bodies().id[4]);
+  const std::string xml = slurp(dir / "run.xdmf");
+  EXPECT_NE(xml.find("Name=\"spheres\""), std::string::npos);
+  for (const std::string& reference : summarize_xdmf(xml).references) {
+    EXPECT_TRUE(exists(file.get(), reference.substr(reference.find(':') + 1))) << reference;
   }
 }
 
