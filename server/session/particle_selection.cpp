@@ -98,10 +98,17 @@ v1::ParticleData select_particles(const BodyArrays& bodies, const SphereArrays& 
 
   v1::ParticleData out;
   out.set_matched(static_cast<std::int64_t>(matches.size()));
-  out.set_count(static_cast<std::int64_t>(count));
-  for (std::size_t k = 0; k < count; ++k) {
-    const Eigen::Index i = matches[k];
+  // Sphere data counts against the same limit: the answer stops before the body whose spheres
+  // would pass it.
+  std::int64_t spheres_listed = 0;
+  std::size_t listed = 0;
+  for (; listed < count; ++listed) {
+    const Eigen::Index i = matches[listed];
     const auto body = static_cast<std::size_t>(i);
+    if (want[v1::PARTICLE_FIELD_SPHERES]) {
+      spheres_listed += bodies.sphere_count[body];
+      if (spheres_listed > limit) break;
+    }
     if (want[v1::PARTICLE_FIELD_ID]) out.add_id(bodies.id[body]);
     if (want[v1::PARTICLE_FIELD_POSITION]) {
       append_triple(*out.mutable_position_m(), bodies.position_m, i);
@@ -113,12 +120,23 @@ v1::ParticleData select_particles(const BodyArrays& bodies, const SphereArrays& 
       append_triple(*out.mutable_angular_velocity_rad_per_s(), bodies.angular_velocity_rad_per_s,
                     i);
     }
-    if (want[v1::PARTICLE_FIELD_RADIUS]) {
-      out.add_radius_m(spheres.radius_m[bodies.first_sphere[body]]);
-    }
+    if (want[v1::PARTICLE_FIELD_RADIUS]) out.add_radius_m(bodies.equivalent_radius_m[i]);
     if (want[v1::PARTICLE_FIELD_TEMPERATURE]) out.add_temperature_k(bodies.temperature_k[i]);
     if (want[v1::PARTICLE_FIELD_POPULATION]) out.add_population(bodies.population[body]);
+    if (want[v1::PARTICLE_FIELD_ORIENTATION]) {
+      for (int c = 0; c < 4; ++c) out.add_orientation(bodies.orientation(c, i));
+    }
+    if (want[v1::PARTICLE_FIELD_SHAPE]) out.add_shape(bodies.shape[body]);
+    if (want[v1::PARTICLE_FIELD_SPHERES]) {
+      const std::int32_t first = bodies.first_sphere[body];
+      out.add_sphere_count(bodies.sphere_count[body]);
+      for (std::int32_t s = first; s < first + bodies.sphere_count[body]; ++s) {
+        append_triple(*out.mutable_sphere_position_m(), spheres.position_m, s);
+        out.add_sphere_radius_m(spheres.radius_m[s]);
+      }
+    }
   }
+  out.set_count(static_cast<std::int64_t>(listed));
   return out;
 }
 

@@ -27,7 +27,13 @@ import numpy as np
 import powderdem
 from powderdem.client import ParameterLike, scene_to_dict
 from powderdem.connection import ConnectionInfo
-from powderdem.results import PARTICLE_FIELDS, ParticleSelection, RunInfo, TemperatureGrid
+from powderdem.results import (
+    PARTICLE_FIELDS,
+    Particles,
+    ParticleSelection,
+    RunInfo,
+    TemperatureGrid,
+)
 from powderdem.stream import TOPICS
 
 EXIT_SERVER_ERROR = 1
@@ -434,7 +440,8 @@ def _query(client: powderdem.Client, args: argparse.Namespace) -> None:
     if result.particles is not None:
         print(f"particles {result.particles.count}")
         for name in selection.requested:
-            print(_summary(name, getattr(result.particles, name)))
+            for array in Particles.arrays_of(name):
+                print(_summary(array, getattr(result.particles, array)))
     if result.temperature is not None:
         print(f"temperature field {result.temperature.grid}")
         print(_summary("mean_temperature_k", result.temperature.mean_temperature_k))

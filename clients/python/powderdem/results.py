@@ -167,6 +167,9 @@ PARTICLE_FIELDS = (
     "radius",
     "temperature",
     "population",
+    "orientation",
+    "shape",
+    "spheres",
 )
 _DEFAULT_FIELDS = ("id", "position")
 
@@ -230,8 +233,12 @@ def as_selection(particles: SelectionLike) -> ParticleSelection:
 @dataclass(frozen=True)
 class Particles:
     """Per-particle arrays in one consistent order; a field not requested is ``None``.
-    Vectors are ``(N, 3)``. ``matched`` counts the bodies the selection matched, more than
-    ``count`` when ``max_count`` cut the answer short."""
+    Vectors are ``(N, 3)``, orientations ``(N, 4)`` unit quaternions (w, x, y, z; body frame to
+    world), ``shape`` the index into the population's shapes (-1 for spheres) and ``radius`` a
+    clump's equivalent radius. The ``spheres`` field gives ``sphere_count`` (N,) and, for the
+    spheres of all bodies in body order, ``sphere_position`` (M, 3) and ``sphere_radius`` (M,).
+    ``matched`` counts the bodies the selection matched, more than ``count`` when ``max_count``
+    (or, for spheres, the server's limit) cut the answer short."""
 
     count: int
     matched: int = 0
@@ -242,25 +249,43 @@ class Particles:
     radius: Optional[np.ndarray] = None
     temperature: Optional[np.ndarray] = None
     population: Optional[np.ndarray] = None
+    orientation: Optional[np.ndarray] = None
+    shape: Optional[np.ndarray] = None
+    sphere_count: Optional[np.ndarray] = None
+    sphere_position: Optional[np.ndarray] = None
+    sphere_radius: Optional[np.ndarray] = None
 
-    # Reply field, dtype and whether the field holds x y z triples, per selection field name.
+    # Per selection field name: (array name, reply field, dtype, values per row).
     _LAYOUT = {
-        "id": ("id", np.int64, False),
-        "position": ("position_m", np.float64, True),
-        "velocity": ("velocity_m_per_s", np.float64, True),
-        "angular_velocity": ("angular_velocity_rad_per_s", np.float64, True),
-        "radius": ("radius_m", np.float64, False),
-        "temperature": ("temperature_k", np.float64, False),
-        "population": ("population", np.int32, False),
+        "id": [("id", "id", np.int64, 1)],
+        "position": [("position", "position_m", np.float64, 3)],
+        "velocity": [("velocity", "velocity_m_per_s", np.float64, 3)],
+        "angular_velocity": [("angular_velocity", "angular_velocity_rad_per_s", np.float64, 3)],
+        "radius": [("radius", "radius_m", np.float64, 1)],
+        "temperature": [("temperature", "temperature_k", np.float64, 1)],
+        "population": [("population", "population", np.int32, 1)],
+        "orientation": [("orientation", "orientation", np.float64, 4)],
+        "shape": [("shape", "shape", np.int32, 1)],
+        "spheres": [
+            ("sphere_count", "sphere_count", np.int32, 1),
+            ("sphere_position", "sphere_position_m", np.float64, 3),
+            ("sphere_radius", "sphere_radius_m", np.float64, 1),
+        ],
     }
+
+    @classmethod
+    def arrays_of(cls, field: str) -> tuple[str, ...]:
+        """The attributes a selection field fills: ``("sphere_count", "sphere_position",
+        "sphere_radius")`` for ``"spheres"``, the field's own name otherwise."""
+        return tuple(array for array, *_ in cls._LAYOUT[field])
 
     @classmethod
     def from_proto(cls, message: service_pb2.ParticleData, requested: Sequence[str]) -> "Particles":
         arrays = {}
         for name in requested:
-            source, dtype, triples = cls._LAYOUT[name]
-            values = np.asarray(getattr(message, source), dtype=dtype)
-            arrays[name] = values.reshape(-1, 3) if triples else values
+            for array, source, dtype, width in cls._LAYOUT[name]:
+                values = np.asarray(getattr(message, source), dtype=dtype)
+                arrays[array] = values.reshape(-1, width) if width > 1 else values
         return cls(count=message.count, matched=message.matched, **arrays)
 
 

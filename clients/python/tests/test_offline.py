@@ -186,6 +186,36 @@ class ClientTest(unittest.TestCase):
             {"models.thermal_softening": True},
         )
 
+    def test_clump_fields_become_arrays(self):
+        def answer(request):
+            reply = ok(request)
+            particles = reply.query.particles
+            particles.count = 2
+            particles.orientation.extend([1, 0, 0, 0, 0, 0, 0, 1])
+            particles.shape.extend([-1, 3])
+            particles.sphere_count.extend([1, 2])
+            particles.sphere_position_m.extend(range(9))
+            particles.sphere_radius_m.extend([0.5, 0.25, 0.25])
+            return [reply]
+
+        server, client = self.serve(answer)
+        result = client.query("r", particles=["orientation", "shape", "spheres"])
+        p = result.particles
+        self.assertEqual(p.orientation.shape, (2, 4))
+        self.assertEqual(p.orientation[1, 3], 1.0)
+        self.assertEqual(p.shape.tolist(), [-1, 3])
+        self.assertEqual(p.sphere_count.tolist(), [1, 2])
+        self.assertEqual(p.sphere_position.shape, (3, 3))
+        self.assertEqual(p.sphere_radius.tolist(), [0.5, 0.25, 0.25])
+        self.assertEqual(
+            list(server.requests[0].query.particles.fields),
+            [
+                service_pb2.PARTICLE_FIELD_ORIENTATION,
+                service_pb2.PARTICLE_FIELD_SHAPE,
+                service_pb2.PARTICLE_FIELD_SPHERES,
+            ],
+        )
+
     def test_step_needs_exactly_one_target(self):
         _, client = self.serve(lambda r: [])
         with self.assertRaises(ValueError):

@@ -108,6 +108,7 @@ struct BodyArrays : FieldRegistry<BodyArrays> {
   Eigen::Matrix3Xd principal_inertia_kg_m2;  // the moments about the body-frame axes
   Eigen::Matrix4Xd orientation;              // unit quaternion (w, x, y, z), body frame to world
   std::vector<std::int32_t> shape;           // into the population's shapes; -1: a sphere
+  Eigen::VectorXd equivalent_radius_m;       // of the sphere of equal volume: a sphere's own
   Eigen::VectorXd temperature_k;
   std::vector<std::int32_t> first_sphere;  // select_fields leaves the old sphere indices
   std::vector<std::int32_t> sphere_count;
@@ -129,6 +130,7 @@ struct BodyArrays : FieldRegistry<BodyArrays> {
     visit("principal_inertia_kg_m2", state, self.principal_inertia_kg_m2);
     visit("orientation", state, self.orientation);
     visit("shape", state, self.shape);
+    visit("equivalent_radius_m", state, self.equivalent_radius_m);
     visit("temperature_k", state, self.temperature_k);
     visit("first_sphere", state, self.first_sphere);
     visit("sphere_count", state, self.sphere_count);

@@ -1,7 +1,7 @@
 #include "powderdem/io/run_file.hpp"
 
+#include <algorithm>
 #include <array>
-#include <cmath>
 #include <cstdio>
 #include <numeric>
 #include <variant>
@@ -116,25 +116,14 @@ struct RunFile::Impl {
     const BodyArrays& bodies = sim.bodies();
     const SphereArrays& spheres = sim.spheres();
     const auto count = static_cast<hsize_t>(bodies.size());
-    // A sphere's radius, or a clump's equivalent radius (that of the sphere of equal volume).
-    std::vector<double> radius(count);
-    bool clumps = false;
-    for (hsize_t i = 0; i < count; ++i) {
-      const std::int32_t first = bodies.first_sphere[i];
-      if (bodies.shape[i] < 0) {
-        radius[i] = spheres.radius_m[first];
-        continue;
-      }
-      clumps = true;
-      const double density = sim.config().materials[spheres.material[first]].density_kg_per_m3;
-      radius[i] = std::cbrt(3.0 * bodies.mass_kg[i] / (4.0 * units::pi * density));
-    }
+    const bool clumps = std::any_of(bodies.shape.begin(), bodies.shape.end(),
+                                    [](std::int32_t s) { return s >= 0; });
     // Eigen's k x N column-major storage is exactly the N x k row-major layout of the datasets.
     write_field(group.get(), snapshot_field::position, count, bodies.position_m.data());
     write_field(group.get(), snapshot_field::velocity, count, bodies.velocity_m_per_s.data());
     write_field(group.get(), snapshot_field::angular_velocity, count,
                 bodies.angular_velocity_rad_per_s.data());
-    write_field(group.get(), snapshot_field::radius, count, radius.data());
+    write_field(group.get(), snapshot_field::radius, count, bodies.equivalent_radius_m.data());
     write_field(group.get(), snapshot_field::temperature, count, bodies.temperature_k.data());
     write_field(group.get(), snapshot_field::population, count, bodies.population.data());
     write_field(group.get(), snapshot_field::id, count, bodies.id.data());

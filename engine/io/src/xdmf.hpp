@@ -25,7 +25,7 @@ namespace snapshot_field {
 inline constexpr SnapshotField position{"position", "m", 3, Number::kFloat64};
 inline constexpr SnapshotField velocity{"velocity", "m/s", 3, Number::kFloat64};
 inline constexpr SnapshotField angular_velocity{"angular_velocity", "rad/s", 3, Number::kFloat64};
-inline constexpr SnapshotField radius{"radius", "m", 1, Number::kFloat64};
+inline constexpr SnapshotField radius{"radius", "m", 1, Number::kFloat64};  // clumps: equivalent
 inline constexpr SnapshotField temperature{"temperature", "K", 1, Number::kFloat64};
 inline constexpr SnapshotField population{"population", "1", 1, Number::kInt32};
 inline constexpr SnapshotField id{"id", "1", 1, Number::kInt64};

@@ -101,6 +101,7 @@ void Simulation::Impl::add_bodies(const std::vector<NewParticle>& particles) {
     bodies.torque_n_m.col(i).setZero();
     bodies.mass_kg[i] = mass;
     bodies.shape[i] = p.shape;
+    bodies.equivalent_radius_m[i] = r;
     bodies.orientation.col(i) << p.orientation.w(), p.orientation.x(), p.orientation.y(),
         p.orientation.z();
     bodies.temperature_k[i] = p.temperature_k;

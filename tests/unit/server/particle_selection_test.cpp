@@ -6,27 +6,38 @@
 namespace powderdem::server {
 namespace {
 
-// Bodies 10, 11, 12, 13 at x = 0, 1, 2, 3 with radius 0.1 * (index + 1).
+// Bodies 10, 11, 12, 13 at x = 0, 1, 2, 3 with (equivalent) radius 0.1 * (index + 1); 10 to 12
+// are spheres, 13 a clump of two spheres turned half a turn about z.
 struct Fixture {
   BodyArrays bodies;
   SphereArrays spheres;
   Fixture() {
     const int n = 4;
-    bodies.position_m.setZero(3, n);
-    bodies.velocity_m_per_s.setZero(3, n);
-    bodies.angular_velocity_rad_per_s.setZero(3, n);
-    bodies.temperature_k.resize(n);
-    spheres.radius_m.resize(n);
+    resize_fields(bodies, n);
+    resize_fields(spheres, n + 1);
+    bodies.position_m.setZero();
+    bodies.velocity_m_per_s.setZero();
+    bodies.angular_velocity_rad_per_s.setZero();
     for (int i = 0; i < n; ++i) {
-      bodies.id.push_back(10 + i);
-      bodies.population.push_back(i % 2);
-      bodies.first_sphere.push_back(i);
-      bodies.sphere_count.push_back(1);
+      bodies.id[i] = 10 + i;
+      bodies.population[i] = i % 2;
+      bodies.first_sphere[i] = i;
+      bodies.sphere_count[i] = 1;
+      bodies.shape[i] = -1;
+      bodies.orientation.col(i) << 1, 0, 0, 0;
       bodies.position_m(0, i) = i;
       bodies.velocity_m_per_s(2, i) = -i;
       bodies.temperature_k[i] = 400.0 + i;
+      bodies.equivalent_radius_m[i] = 0.1 * (i + 1);
       spheres.radius_m[i] = 0.1 * (i + 1);
+      spheres.position_m.col(i) = bodies.position_m.col(i);
     }
+    bodies.shape[3] = 0;
+    bodies.sphere_count[3] = 2;
+    bodies.orientation.col(3) << 0, 0, 0, 1;
+    spheres.radius_m[3] = spheres.radius_m[4] = 0.3;
+    spheres.position_m.col(3) = Eigen::Vector3d(2.9, 0, 0);
+    spheres.position_m.col(4) = Eigen::Vector3d(3.1, 0, 0);
   }
 };
 
@@ -80,6 +91,31 @@ TEST(ParticleSelection, RegionIdsAndCut) {
   EXPECT_EQ(data.count(), 1);
   EXPECT_EQ(data.matched(), 2);
   EXPECT_EQ(data.id_size(), 1);
+}
+
+TEST(ParticleSelection, ClumpsAnswerWithOrientationShapeAndTheirSpheres) {
+  const Fixture f;
+  v1::ParticleSelection selection;
+  *selection.mutable_region() = box(1.5, 3.0);  // bodies 12 and 13
+  for (const auto field : {v1::PARTICLE_FIELD_ID, v1::PARTICLE_FIELD_ORIENTATION,
+                           v1::PARTICLE_FIELD_SHAPE, v1::PARTICLE_FIELD_SPHERES})
+    selection.add_fields(field);
+  v1::ParticleData data = select_particles(f.bodies, f.spheres, selection, 100);
+  ASSERT_EQ(data.count(), 2);
+  EXPECT_EQ(data.shape(0), -1);
+  EXPECT_EQ(data.shape(1), 0);
+  ASSERT_EQ(data.orientation_size(), 8);
+  EXPECT_EQ(data.orientation(4), 0.0);  // body 13: w = 0, z = 1
+  EXPECT_EQ(data.orientation(7), 1.0);
+  ASSERT_EQ(data.sphere_count_size(), 2);
+  EXPECT_EQ(data.sphere_count(1), 2);
+  ASSERT_EQ(data.sphere_radius_m_size(), 3);
+  EXPECT_EQ(data.sphere_position_m(2 * 3), 3.1);  // the clump's second sphere
+  // The spheres count against the limit: the clump's two would pass a limit of 2.
+  data = select_particles(f.bodies, f.spheres, selection, 2);
+  EXPECT_EQ(data.count(), 1);
+  EXPECT_EQ(data.matched(), 2);
+  EXPECT_EQ(data.sphere_radius_m_size(), 1);
 }
 
 TEST(ParticleSelection, ServerLimitCapsAnUnlimitedQuery) {
