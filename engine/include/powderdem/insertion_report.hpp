@@ -13,6 +13,9 @@ struct InsertionReport {
     std::int64_t placed = 0;
     double volume_m3 = 0.0;
     std::string outcome;  // why it stopped
+    // The volume each population received, by population index (zeros for those not inserted):
+    // volume_by_population_m3[p] / volume_m3 is the realised volume fraction, e.g. alpha.
+    std::vector<double> volume_by_population_m3;
   };
   std::vector<Entry> entries;
 };

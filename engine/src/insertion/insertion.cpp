@@ -175,6 +175,9 @@ InsertionReport::Entry insert_random_box(const SimulationConfig& config,
       done = true;
     }
   }
+  std::vector<double> by_population(config.populations.size(), 0.0);
+  for (std::size_t share = 0; share < spec.shares.size(); ++share)
+    by_population[spec.shares[share].population] += volume[share];
   std::ostringstream outcome;
   if (total >= spec.target_volume_m3) {
     outcome << "target volume reached";
@@ -183,7 +186,16 @@ InsertionReport::Entry insert_random_box(const SimulationConfig& config,
             << total / spec.target_volume_m3 * 100.0
             << "% of the target volume: the region is too full for random insertion (enlarge it)";
   }
-  return {"random_box", count, total, outcome.str()};
+  if (spec.shares.size() > 1) {
+    outcome << "; volume fractions";
+    for (std::size_t share = 0; share < spec.shares.size(); ++share) {
+      const int p = spec.shares[share].population;
+      outcome << (share ? ", " : " ") << config.populations[p].name << " "
+              << volume[share] / std::max(total, 1e-300) << " (asked "
+              << spec.shares[share].volume_fraction << ")";
+    }
+  }
+  return {"random_box", count, total, outcome.str(), by_population};
 }
 
 InsertionReport::Entry insert_lattice(const SimulationConfig& config, const LatticeInsertion& spec,
@@ -222,13 +234,17 @@ InsertionReport::Entry insert_lattice(const SimulationConfig& config, const Latt
     }
   }
   const bool capped = count >= spec.max_count;
-  return {"lattice", count, total, capped ? "reached max_count" : "filled every lattice site"};
+  std::vector<double> by_population(config.populations.size(), 0.0);
+  by_population[spec.population] = total;
+  return {"lattice", count, total, capped ? "reached max_count" : "filled every lattice site",
+          by_population};
 }
 
 InsertionReport::Entry insert_explicit(const SimulationConfig& config,
                                        const ExplicitInsertion& spec,
                                        std::vector<NewParticle>& placed) {
   double total = 0.0;
+  std::vector<double> by_population(config.populations.size(), 0.0);
   for (const ExplicitParticle& e : spec.particles) {
     const Population& population = config.populations[e.population];
     NewParticle p;
@@ -248,9 +264,10 @@ InsertionReport::Entry insert_explicit(const SimulationConfig& config,
     }
     placed.push_back(p);
     total += sphere_volume(e.radius_m);
+    by_population[e.population] += sphere_volume(e.radius_m);
   }
   return {"explicit", static_cast<std::int64_t>(spec.particles.size()), total,
-          "placed every listed particle"};
+          "placed every listed particle", by_population};
 }
 
 }  // namespace

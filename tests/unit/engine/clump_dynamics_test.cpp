@@ -8,36 +8,17 @@
 
 #include "powderdem/shape.hpp"
 #include "powderdem/simulation.hpp"
+#include "powderdem_test/clump_shapes.hpp"
 #include "powderdem_test/scene_builder.hpp"
 #include "powderdem_test/state_compare.hpp"
 
 namespace powderdem {
 namespace {
 
+using test::asymmetric_shape;
 using test::kRadius;
-
-// Three unequal spheres in an L: three distinct principal moments.
-ClumpShape asymmetric_shape() {
-  return make_clump_shape("l-shape", {Vector3(0, 0, 0), Vector3(18e-6, 0, 0), Vector3(0, 11e-6, 0)},
-                          {10e-6, 8e-6, 6e-6}, 96, 4000);
-}
-
-// An elongated clump (aspect ratio about 2): four equal spheres in a row.
-ClumpShape rod_shape() {
-  std::vector<Vector3> centres;
-  for (int k = 0; k < 4; ++k) centres.emplace_back(k * 7e-6, 0, 0);
-  return make_clump_shape("rod", centres, std::vector<double>(4, 7e-6), 96, 4000);
-}
-
-// Four spheres on a tetrahedron: compact (bounding radius about 0.6 of the equivalent
-// diameter), so that a lattice of them starts nearly touching.
-ClumpShape tetrahedron_shape() {
-  const double a = 5e-6 / std::sqrt(3.0);
-  return make_clump_shape("tetrahedron",
-                          {Vector3(a, a, a), Vector3(a, -a, -a), Vector3(-a, a, -a),
-                           Vector3(-a, -a, a)},
-                          std::vector<double>(4, 8e-6), 96, 4000);
-}
+using test::rod_shape;
+using test::tetrahedron_shape;
 
 Eigen::Matrix3d rotation_of(const BodyArrays& b, Eigen::Index i) {
   const auto q = b.orientation.col(i);
