@@ -47,10 +47,31 @@ struct ClumpShape {
   std::size_t sphere_count() const { return sphere_radius.size(); }
 };
 
+// Where make_clump_shape puts a solid: its principal frame, scaled to the unit equivalent
+// diameter.
+struct PrincipalFrame {
+  Vector3 centroid_m = Vector3::Zero();
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // columns, moments ascending, right-handed
+  Vector3 principal_inertia_per_density_m5 = Vector3::Zero();
+  double scale_per_m = 1.0;  // 1 / the equivalent diameter
+
+  // A point of the frame the solid was given in, in the principal frame at d = 1 m.
+  Vector3 to_principal(const Vector3& x_m) const {
+    return scale_per_m * (axes.transpose() * (x_m - centroid_m));
+  }
+};
+
+PrincipalFrame principal_frame(const MassProperties& mass);
+
 // The ClumpShape of spheres given in any frame and size: moved to the centre of mass, rotated
 // into the principal frame and scaled to the unit equivalent diameter.
 ClumpShape make_clump_shape(std::string name, const std::vector<Vector3>& centres_m,
                             const std::vector<double>& radii_m, int cells_per_axis = 160,
+                            int samples_per_sphere = 20'000);
+
+// The same from the union's mass properties when the caller has them already.
+ClumpShape make_clump_shape(std::string name, const std::vector<Vector3>& centres_m,
+                            const std::vector<double>& radii_m, const MassProperties& mass,
                             int samples_per_sphere = 20'000);
 
 }  // namespace powderdem

@@ -97,22 +97,37 @@ double union_surface_area_m2(const std::vector<Vector3>& centres_m,
   return area;
 }
 
+PrincipalFrame principal_frame(const MassProperties& mass) {
+  // Eigenvalues ascending; a reflection would mirror the shape, so the frame is made right-handed.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(mass.inertia_per_density_m5);
+  PrincipalFrame frame;
+  frame.centroid_m = mass.centroid_m;
+  frame.axes = solver.eigenvectors();
+  if (frame.axes.determinant() < 0.0) frame.axes.col(2) = -frame.axes.col(2);
+  frame.principal_inertia_per_density_m5 = solver.eigenvalues();
+  frame.scale_per_m = 1.0 / std::cbrt(6.0 * mass.volume_m3 / units::pi);
+  return frame;
+}
+
 ClumpShape make_clump_shape(std::string name, const std::vector<Vector3>& centres_m,
                             const std::vector<double>& radii_m, int cells_per_axis,
                             int samples_per_sphere) {
-  const MassProperties mass = union_mass_properties(centres_m, radii_m, cells_per_axis);
+  return make_clump_shape(std::move(name), centres_m, radii_m,
+                          union_mass_properties(centres_m, radii_m, cells_per_axis),
+                          samples_per_sphere);
+}
+
+ClumpShape make_clump_shape(std::string name, const std::vector<Vector3>& centres_m,
+                            const std::vector<double>& radii_m, const MassProperties& mass,
+                            int samples_per_sphere) {
   const double area = union_surface_area_m2(centres_m, radii_m, samples_per_sphere);
-  // Eigenvalues ascending; a reflection would mirror the shape, so the frame is made right-handed.
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(mass.inertia_per_density_m5);
-  Eigen::Matrix3d axes = solver.eigenvectors();
-  if (axes.determinant() < 0.0) axes.col(2) = -axes.col(2);
-  const double equivalent_diameter = std::cbrt(6.0 * mass.volume_m3 / units::pi);
-  const double scale = 1.0 / equivalent_diameter;
+  const PrincipalFrame frame = principal_frame(mass);
+  const double scale = frame.scale_per_m;
   ClumpShape shape;
   shape.name = std::move(name);
   shape.bounding_radius = 0.0;
   for (std::size_t u = 0; u < centres_m.size(); ++u) {
-    const Vector3 offset = scale * (axes.transpose() * (centres_m[u] - mass.centroid_m));
+    const Vector3 offset = frame.to_principal(centres_m[u]);
     const double radius = scale * radii_m[u];
     shape.sphere_offset.push_back(offset);
     shape.sphere_radius.push_back(radius);
@@ -120,7 +135,7 @@ ClumpShape make_clump_shape(std::string name, const std::vector<Vector3>& centre
   }
   shape.volume = mass.volume_m3 * scale * scale * scale;
   shape.surface_area = area * scale * scale;
-  shape.principal_inertia_per_density = solver.eigenvalues() * std::pow(scale, 5);
+  shape.principal_inertia_per_density = frame.principal_inertia_per_density_m5 * std::pow(scale, 5);
   return shape;
 }
 
