@@ -13,7 +13,11 @@ add_library(powderdem_engine
   src/pipeline/simulation_state.cpp
   src/pipeline/step.cpp
   src/pipeline/time_step.cpp
+  src/shapes/distance_transform.cpp
   src/shapes/mass_properties.cpp
+  src/shapes/shape_generator.cpp
+  src/shapes/shape_targets.cpp
+  src/shapes/triangle_mesh.cpp
 )
 target_include_directories(powderdem_engine
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
