@@ -1,5 +1,5 @@
 if(TARGET powderdem_scene AND TARGET powderdem_io)
-  add_executable(powderdem main.cpp)
+  add_executable(powderdem main.cpp shapes_command.cpp)
   target_link_libraries(powderdem PRIVATE powderdem_scene powderdem_io)
   powderdem_warnings(powderdem)
 endif()

@@ -4,6 +4,7 @@
 //                 [--threads N]
 //   powderdem run --restart CKPT.h5 --out RUN.h5 [--set ...] [--checkpoint CKPT2.h5] [--threads N]
 //   powderdem validate SCENE.json [--set field.path=value]...
+//   powderdem shapes ellipsoid|mesh|pa12-library ...   (shapes_command.hpp)
 
 #include <charconv>
 #include <chrono>
@@ -24,10 +25,13 @@
 #include "powderdem/parallel.hpp"
 #include "powderdem/scene/scene.hpp"
 #include "powderdem/simulation.hpp"
+#include "shapes_command.hpp"
+#include "usage_error.hpp"
 
 namespace {
 
 using namespace powderdem;
+using cli::UsageError;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kUsage =
@@ -36,14 +40,11 @@ constexpr const char* kUsage =
     "                [--threads N] [--quiet]\n"
     "  powderdem run --restart CKPT.h5 --out RUN.h5 [--set field.path=value]...\n"
     "                [--checkpoint CKPT.h5] [--threads N] [--quiet]\n"
-    "  powderdem validate SCENE.json [--set field.path=value]...\n"
+    "  powderdem validate SCENE.json [--set field.path=value]...\n";
+constexpr const char* kUsageNotes =
     "SCENE may also name a bundled scene (e.g. 'settle', 'spread-spheres').\n"
     "--threads N: threads for the run's passes (the results are the same for any N); 0, the\n"
     "default, takes OMP_NUM_THREADS, else every core.\n";
-
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 struct Arguments {
   std::string command;
@@ -269,10 +270,12 @@ int run(const Arguments& args) {
 
 int main(int argc, char** argv) {
   try {
+    if (argc >= 2 && std::string(argv[1]) == "shapes")
+      return cli::run_shapes_command(argc - 2, argv + 2);
     const Arguments args = parse_arguments(argc, argv);
     return args.command == "run" ? run(args) : validate(args);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "powderdem: %s\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "powderdem: %s\n%s%s%s", e.what(), kUsage, cli::kShapesUsage, kUsageNotes);
     return 2;
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "powderdem: invalid scene: %s\n", e.what());
