@@ -147,7 +147,7 @@ int validate(const Arguments& args) {
   const scene::ResolvedScene resolved = scene::resolve_scene(s);
   const SimulationConfig& c = resolved.config;
   const TimeStepEstimate dt = estimate_time_step(c);
-  const double particles = estimated_particle_count(c);
+  const SceneSize size = estimated_size(c);
   std::printf("scene            %s\n", s.name().c_str());
   std::printf("valid            yes\n");
   std::printf("Rayleigh time    %.4g s\n", dt.rayleigh_time_s);
@@ -161,9 +161,9 @@ int validate(const Arguments& args) {
   }
   std::printf("steps to end     %.0f (end time %.4g s)\n", std::ceil(c.end_time_s / dt.dt_s),
               c.end_time_s);
-  std::printf("particles        ~%.0f (estimated from the insertions)\n", particles);
-  std::printf("memory           ~%.1f MiB\n",
-              estimated_memory_bytes(particles) / (1024.0 * 1024.0));
+  std::printf("particles        ~%.0f bodies, ~%.0f spheres (estimated from the insertions)\n",
+              size.bodies, size.spheres);
+  std::printf("memory           ~%.1f MiB\n", estimated_memory_bytes(size) / (1024.0 * 1024.0));
   for (const std::string& line : resolved.derivations)
     std::printf("derived          %s\n", line.c_str());
   return 0;

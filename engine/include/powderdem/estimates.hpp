@@ -5,13 +5,20 @@
 
 namespace powderdem {
 
-// Particles the insertions will place: random boxes give their target volume over the mean sphere
-// volume of each population's diameter range (d uniform), lattices their sites (up to max_count),
-// explicit lists their length.
-double estimated_particle_count(const SimulationConfig& config);
+struct SceneSize {
+  double bodies = 0.0;
+  double spheres = 0.0;  // a clump counts its spheres
+};
 
-// Bytes of engine state for that many particles in a dense bed: body and sphere arrays and about
-// eight neighbour pairs per sphere (indices, periodic shift, key, history).
-double estimated_memory_bytes(double particle_count);
+// Bodies the insertions will place, and their spheres: random boxes give their target volume
+// over the mean body volume of each population's diameter range (d uniform), lattices their
+// sites (up to max_count), explicit lists their length; clumps the mean sphere count of their
+// population's shapes.
+SceneSize estimated_size(const SimulationConfig& config);
+double estimated_particle_count(const SimulationConfig& config);  // estimated_size().bodies
+
+// Bytes of engine state for a scene of that size in a dense bed: body and sphere arrays and about
+// eight neighbour pairs per sphere (indices, periodic shift, key, history, contact results).
+double estimated_memory_bytes(const SceneSize& size);
 
 }  // namespace powderdem

@@ -5,18 +5,35 @@
 
 namespace powderdem {
 
-double estimated_particle_count(const SimulationConfig& config) {
-  // Mean of d^3 for d uniform in [a, b].
-  auto mean_cube = [](double a, double b) {
-    return b > a ? (std::pow(b, 4) - std::pow(a, 4)) / (4.0 * (b - a)) : a * a * a;
+namespace {
+
+// Spheres per body of a population: 1, or the mean over its shapes (drawn uniformly).
+double spheres_per_body(const Population& p) {
+  if (!p.clumps()) return 1.0;
+  double total = 0.0;
+  for (const ClumpShape& shape : p.shapes) total += static_cast<double>(shape.sphere_count());
+  return total / static_cast<double>(p.shapes.size());
+}
+
+// Mean of d^3 for d uniform in [a, b].
+double mean_cube(double a, double b) {
+  return b > a ? (std::pow(b, 4) - std::pow(a, 4)) / (4.0 * (b - a)) : a * a * a;
+}
+
+}  // namespace
+
+SceneSize estimated_size(const SimulationConfig& config) {
+  SceneSize size;
+  auto add = [&size, &config](int population, double bodies) {
+    size.bodies += bodies;
+    size.spheres += bodies * spheres_per_body(config.populations[population]);
   };
-  double count = 0.0;
   for (const Insertion& insertion : config.insertions) {
     if (const auto* box = std::get_if<RandomBoxInsertion>(&insertion)) {
       for (const auto& share : box->shares) {
         const Population& p = config.populations[share.population];
         const double volume = units::pi / 6.0 * mean_cube(p.diameter_min_m, p.diameter_max_m);
-        count += share.volume_fraction * box->target_volume_m3 / volume;
+        add(share.population, share.volume_fraction * box->target_volume_m3 / volume);
       }
     } else if (const auto* lattice = std::get_if<LatticeInsertion>(&insertion)) {
       double sites = 1.0;
@@ -24,20 +41,26 @@ double estimated_particle_count(const SimulationConfig& config) {
         sites *= std::floor((lattice->region.upper_m[axis] - lattice->region.lower_m[axis]) /
                             lattice->spacing_m);
       }
-      count += std::min(sites, static_cast<double>(lattice->max_count));
+      add(lattice->population, std::min(sites, static_cast<double>(lattice->max_count)));
     } else {
-      count += static_cast<double>(std::get<ExplicitInsertion>(insertion).particles.size());
+      for (const ExplicitParticle& p : std::get<ExplicitInsertion>(insertion).particles)
+        add(p.population, 1.0);
     }
   }
-  return count;
+  return size;
 }
 
-double estimated_memory_bytes(double particle_count) {
-  constexpr double kBodyBytes = 170.0;
-  constexpr double kSphereBytes = 140.0;
+double estimated_particle_count(const SimulationConfig& config) {
+  return estimated_size(config).bodies;
+}
+
+double estimated_memory_bytes(const SceneSize& size) {
+  constexpr double kBodyBytes = 250.0;
+  constexpr double kSphereBytes = 170.0;
   constexpr double kPairsPerSphere = 8.0;
-  constexpr double kPairBytes = 80.0;
-  return particle_count * (kBodyBytes + kSphereBytes + kPairsPerSphere * kPairBytes);
+  // List entry, key and history (80 bytes) and the contact pass's results (121 bytes).
+  constexpr double kPairBytes = 200.0;
+  return size.bodies * kBodyBytes + size.spheres * (kSphereBytes + kPairsPerSphere * kPairBytes);
 }
 
 }  // namespace powderdem

@@ -41,7 +41,8 @@ TEST_F(BundledScenes, EveryFileResolvesAndInsertsWhatItAsks) {
     const ResolvedScene resolved = resolve_scene(scene);
     const Simulation simulation(resolved.config);
     for (const auto& entry : simulation.insertion_report().entries) {
-      EXPECT_TRUE(entry.outcome == "target volume reached" || entry.outcome == "reached max_count")
+      EXPECT_TRUE(entry.outcome.rfind("target volume reached", 0) == 0 ||
+                  entry.outcome == "reached max_count")
           << entry.kind << ": " << entry.outcome;
     }
   }
