@@ -80,6 +80,10 @@ class EllipsoidTarget final : public ShapeTarget {
   double radius_m(const Vector3& direction) const;
 
  private:
+  void draw_roughness();
+  void triangulate_surface();
+  void integrate_volume();
+
   Vector3 semi_axes_m_;
   double roughness_;
   std::uint64_t seed_;

@@ -62,10 +62,16 @@ EllipsoidTarget::EllipsoidTarget(const Vector3& semi_axes_m, double roughness, s
     throw std::invalid_argument(
         formatted("ellipsoid roughness must be in [0, %g], not %g", kMaxRoughness, roughness));
   }
-  // Coefficients by degree, then order -l..l, each with the real harmonic's normalisation
-  // folded in; the raw draws set the RMS (the harmonics being orthonormal).
+  draw_roughness();
+  triangulate_surface();
+  integrate_volume();
+}
+
+// Coefficients by degree, then order -l..l, each with the real harmonic's normalisation folded
+// in; the raw draws set the RMS (the harmonics being orthonormal).
+void EllipsoidTarget::draw_roughness() {
   coefficients_.assign(kDegreeCount * kOrderCount, 0.0);
-  std::mt19937_64 generator(seed);
+  std::mt19937_64 generator(seed_);
   double sum_of_squares = 0.0;
   for (int l = kFirstDegree; l <= kLastDegree; ++l) {
     for (int m = -l; m <= l; ++m) {
@@ -80,8 +86,10 @@ EllipsoidTarget::EllipsoidTarget(const Vector3& semi_axes_m, double roughness, s
   }
   const double rms = std::sqrt(sum_of_squares / (4.0 * units::pi));
   for (double& c : coefficients_) c /= rms;
+}
 
-  // North pole, rings, south pole; each triangle counter-clockwise seen from outside.
+// North pole, rings, south pole; each triangle counter-clockwise seen from outside.
+void EllipsoidTarget::triangulate_surface() {
   std::vector<Vector3> points;
   points.push_back(radius_m(Vector3::UnitZ()) * Vector3::UnitZ());
   double smallest_factor = 1.0 + roughness_ * perturbation(Vector3::UnitZ());
@@ -98,7 +106,7 @@ EllipsoidTarget::EllipsoidTarget(const Vector3& semi_axes_m, double roughness, s
     throw std::invalid_argument(formatted(
         "ellipsoid roughness %g with seed %llu shrinks the radius to %.2f of the "
         "ellipsoid's somewhere (at least %.1f needed): use a smaller roughness",
-        roughness, static_cast<unsigned long long>(seed), smallest_factor, kMinRadiusFactor));
+        roughness_, static_cast<unsigned long long>(seed_), smallest_factor, kMinRadiusFactor));
   }
   auto ring_point = [&](int ring, int segment) -> const Vector3& {
     return points[1 + (ring - 1) * kSurfaceSegments + segment % kSurfaceSegments];
@@ -115,8 +123,10 @@ EllipsoidTarget::EllipsoidTarget(const Vector3& semi_axes_m, double roughness, s
     surface_.triangles.push_back({ring_point(kSurfaceRings - 1, segment), points.back(),
                                   ring_point(kSurfaceRings - 1, segment + 1)});
   }
+}
 
-  // V = (1/3) integral of r^3 over the solid angle.
+// V = (1/3) integral of r^3 over the solid angle.
+void EllipsoidTarget::integrate_volume() {
   const double polar_step = units::pi / kVolumeRings;
   const double azimuth_step = 2.0 * units::pi / kVolumeSegments;
   for (int ring = 0; ring < kVolumeRings; ++ring) {
