@@ -9,6 +9,7 @@ shape-NN.png. Also prints each target's extents along the shape's principal axes
 the clump's elongation and flatness.
 """
 
+import io
 import json
 import pathlib
 import sys
@@ -19,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+from PIL import Image  # noqa: E402
 
 LIGHT = np.array([0.4, -0.5, 0.77]) / np.linalg.norm([0.4, -0.5, 0.77])
 STL_RECORD = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
@@ -97,8 +99,11 @@ def main():
              shaded(quads[:, :3], (0.95, 0.7, 0.45)), limit, f"{len(radii)} spheres")
         figure.subplots_adjust(left=0.0, right=1.0, bottom=0.0, top=0.88, wspace=0.0)
         out = out_dir / (shape_file.stem + ".png")
-        figure.savefig(out)
+        # A palette of 64 colours keeps the committed images at a third of their size.
+        rendered = io.BytesIO()
+        figure.savefig(rendered, format="png")
         plt.close(figure)
+        Image.open(rendered).convert("RGB").quantize(colors=64).save(out, optimize=True)
         elongation, flatness = extents(target.reshape(-1, 3))
         print(f"{shape_file.stem}: target b/a {elongation:.3f}, c/b {flatness:.3f} -> {out}")
 
