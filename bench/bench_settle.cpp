@@ -41,9 +41,11 @@ void measure(const std::string& path, const Options& options) {
       options.steps > 0
           ? options.steps
           : static_cast<std::int64_t>(std::llround(resolved.config.end_time_s / sim.dt_s()));
-  const std::int64_t bodies = sim.bodies().size();
-  std::printf("%s: %lld spheres, dt %.3g s, %lld steps, %d threads (setup %.2f s)\n", path.c_str(),
-              static_cast<long long>(bodies), sim.dt_s(), static_cast<long long>(total_steps),
+  // Rates count spheres (a clump counts each of its spheres); the body count is printed beside.
+  const std::int64_t spheres = sim.spheres().size();
+  std::printf("%s: %lld bodies, %lld spheres, dt %.3g s, %lld steps, %d threads (setup %.2f s)\n",
+              path.c_str(), static_cast<long long>(sim.bodies().size()),
+              static_cast<long long>(spheres), sim.dt_s(), static_cast<long long>(total_steps),
               sim.threads(), setup_s);
 
   const auto start = Clock::now();
@@ -54,7 +56,7 @@ void measure(const std::string& path, const Options& options) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     std::fprintf(stderr, "\r  step %lld / %lld  %.3g sphere-steps/s   ",
                  static_cast<long long>(sim.step_index()), static_cast<long long>(total_steps),
-                 static_cast<double>(bodies) * sim.step_index() / elapsed);
+                 static_cast<double>(spheres) * sim.step_index() / elapsed);
   }
   sim.set_profiling(true);
   const auto settled_start = Clock::now();
@@ -66,9 +68,9 @@ void measure(const std::string& path, const Options& options) {
   const double settled_s = std::chrono::duration<double>(end - settled_start).count();
   const Diagnostics d = sim.diagnostics();
   std::printf("  overall   %.3e sphere-steps/s (%.1f s)\n",
-              static_cast<double>(bodies) * total_steps / total_s, total_s);
+              static_cast<double>(spheres) * total_steps / total_s, total_s);
   std::printf("  settled   %.3e sphere-steps/s over the last %lld steps (%.1f s)\n",
-              static_cast<double>(bodies) * (total_steps - first_part) / settled_s,
+              static_cast<double>(spheres) * (total_steps - first_part) / settled_s,
               static_cast<long long>(total_steps - first_part), settled_s);
   std::printf(
       "  final     %lld contacts, kinetic energy %.3e J, max overlap %.2f%%, %lld list rebuilds\n",
