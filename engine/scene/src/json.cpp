@@ -101,6 +101,42 @@ void parse_json_into(std::string_view json, google::protobuf::Message& message,
                                 prefix);
 }
 
+void parse_json_file_into(const std::filesystem::path& path, google::protobuf::Message& message,
+                          std::uintmax_t max_bytes) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error))
+    throw ConfigError("file", "cannot read " + path.string() + ": it is a directory");
+  const auto bytes = std::filesystem::file_size(path, error);
+  if (!error && bytes > max_bytes) {
+    throw ConfigError("file", path.string() + " is larger than the " +
+                                  std::to_string(max_bytes >> 20) + " MiB a file may be");
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  if (in) text << in.rdbuf();
+  if (!in || in.bad()) throw ConfigError("file", "cannot read " + path.string());
+  try {
+    parse_json_into(text.str(), message, "");
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    throw ConfigError(e.field_path(),
+                      what.substr(e.field_path().size() + 2) + " (in " + path.string() + ")");
+  }
+}
+
+std::string message_to_json(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.preserve_proto_field_names = true;
+  std::string json;
+  const auto status = google::protobuf::util::MessageToJsonString(message, &json, options);
+  if (!status.ok()) {
+    throw ConfigError(message.GetDescriptor()->name(),
+                      std::string(status.message().data(), status.message().size()));
+  }
+  return json;
+}
+
 }  // namespace internal
 
 v1::Scene parse_scene_json(std::string_view json) {
@@ -110,31 +146,11 @@ v1::Scene parse_scene_json(std::string_view json) {
 }
 
 v1::Scene load_scene_file(const std::filesystem::path& path) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error))
-    throw ConfigError("file", "cannot read " + path.string() + ": it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  if (in) text << in.rdbuf();
-  if (!in || in.bad()) throw ConfigError("file", "cannot read " + path.string());
-  try {
-    return parse_scene_json(text.str());
-  } catch (const ConfigError& e) {
-    const std::string what = e.what();
-    throw ConfigError(e.field_path(),
-                      what.substr(e.field_path().size() + 2) + " (in " + path.string() + ")");
-  }
+  v1::Scene scene;
+  internal::parse_json_file_into(path, scene);
+  return scene;
 }
 
-std::string scene_to_json(const v1::Scene& scene) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.preserve_proto_field_names = true;
-  std::string json;
-  const auto status = google::protobuf::util::MessageToJsonString(scene, &json, options);
-  if (!status.ok())
-    throw ConfigError("scene", std::string(status.message().data(), status.message().size()));
-  return json;
-}
+std::string scene_to_json(const v1::Scene& scene) { return internal::message_to_json(scene); }
 
 }  // namespace powderdem::scene

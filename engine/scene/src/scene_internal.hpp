@@ -4,6 +4,8 @@
 #include <google/protobuf/message.h>
 
 #include <cstddef>
+#include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -39,6 +41,14 @@ std::string format_field_path(const std::vector<PathStep>& steps, std::size_t co
 // `prefix` joined with the path the parser reported.
 void parse_json_into(std::string_view json, google::protobuf::Message& message,
                      std::string_view prefix);
+
+// Reads a file of at most `max_bytes` and parses it into `message` strictly; errors name the
+// field path and the file.
+void parse_json_file_into(const std::filesystem::path& path, google::protobuf::Message& message,
+                          std::uintmax_t max_bytes = std::uintmax_t{64} << 20);
+
+// Pretty JSON with the proto field names.
+std::string message_to_json(const google::protobuf::Message& message);
 
 // The shortest text that reads back as the same double: "0.5", "1e-07".
 std::string format_number(double value);

@@ -1,12 +1,8 @@
 #include "powderdem/scene/shapes.hpp"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 
 #include "powderdem/errors.hpp"
 #include "scene_internal.hpp"
@@ -93,16 +89,7 @@ ClumpShape from_proto(const v1::ClumpShape& in, const std::string& path) {
   return shape;
 }
 
-std::string shape_to_json(const v1::ClumpShape& shape) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.preserve_proto_field_names = true;
-  std::string json;
-  const auto status = google::protobuf::util::MessageToJsonString(shape, &json, options);
-  if (!status.ok())
-    throw ConfigError("shape", std::string(status.message().data(), status.message().size()));
-  return json;
-}
+std::string shape_to_json(const v1::ClumpShape& shape) { return internal::message_to_json(shape); }
 
 v1::ClumpShape parse_shape_json(std::string_view json) {
   v1::ClumpShape shape;
@@ -111,22 +98,9 @@ v1::ClumpShape parse_shape_json(std::string_view json) {
 }
 
 v1::ClumpShape load_shape_file(const std::filesystem::path& path) {
-  std::error_code error;
-  const auto bytes = std::filesystem::file_size(path, error);
-  if (error) throw ConfigError("file", "cannot read " + path.string() + ": " + error.message());
-  if (bytes > kMaxShapeFileBytes)
-    throw ConfigError("file", path.string() + " is larger than a shape file may be (16 MiB)");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in) throw ConfigError("file", "cannot read " + path.string());
-  try {
-    return parse_shape_json(text.str());
-  } catch (const ConfigError& e) {
-    const std::string what = e.what();
-    throw ConfigError(e.field_path(),
-                      what.substr(e.field_path().size() + 2) + " (in " + path.string() + ")");
-  }
+  v1::ClumpShape shape;
+  internal::parse_json_file_into(path, shape, kMaxShapeFileBytes);
+  return shape;
 }
 
 std::filesystem::path bundled_shape_dir() {

@@ -12,6 +12,7 @@
 
 #include "powderdem/collision.hpp"
 #include "powderdem/scene/scene.hpp"
+#include "powderdem_test/rejected_path.hpp"
 
 namespace powderdem::scene {
 namespace {
@@ -249,15 +250,7 @@ TEST(ResolveScene, BoundaryValuesThatAreAllowed) {
   }
 }
 
-// The field path resolve_scene names, or "" when it accepts the scene.
-std::string rejected_path(const v1::Scene& scene) {
-  try {
-    resolve_scene(scene);
-  } catch (const ConfigError& e) {
-    return e.field_path();
-  }
-  return "";
-}
+using test::rejected_path;
 
 TEST(ResolveScene, UnknownEnumNumbersAreRejected) {
   // Proto3 JSON accepts any number for an enum; the scene does not.

@@ -11,6 +11,7 @@
 #include "powderdem/errors.hpp"
 #include "powderdem/scene/scene.hpp"
 #include "powderdem/scene/shapes.hpp"
+#include "powderdem_test/rejected_path.hpp"
 
 namespace powderdem::scene {
 namespace {
@@ -20,14 +21,7 @@ ClumpShape two_spheres() {
                           2000);
 }
 
-std::string rejected_path(const v1::Scene& scene) {
-  try {
-    resolve_scene(scene);
-  } catch (const ConfigError& e) {
-    return e.field_path();
-  }
-  return "";
-}
+using test::rejected_path;
 
 v1::Scene clump_scene() {
   v1::Scene scene = parse_scene_json(R"({
