@@ -7,6 +7,8 @@
 // angular momentum's magnitude is kept to round-off and the energy error stays bounded. The
 // kernels update one body; the step runs them inside its fused body loops (step.cpp).
 
+#include <cmath>
+
 #include <Eigen/Geometry>
 
 #include "core/parallel_for.hpp"
@@ -54,11 +56,23 @@ inline void rotate_free(BodyArrays& bodies, double dt_s, std::int64_t i) {
   Eigen::Quaterniond q = orientation_of(bodies, i);
   const Vector3 inertia = bodies.principal_inertia_kg_m2.col(i);
   Vector3 momentum = body_angular_momentum(bodies, q.toRotationMatrix(), i);
+  // One sine and one cosine per sub-rotation: of the half angle, which the quaternion needs;
+  // the momentum's rotation by -theta takes cos theta = c^2 - s^2 and sin theta = 2 s c.
   auto turn = [&](int axis, double tau) {
-    const double theta = tau * momentum[axis] / inertia[axis];
-    const Vector3 e = Vector3::Unit(axis);
-    momentum = Eigen::AngleAxisd(-theta, e) * momentum;
-    q = q * Eigen::Quaterniond(Eigen::AngleAxisd(theta, e));
+    const double half = 0.5 * tau * momentum[axis] / inertia[axis];
+    const double s = std::sin(half);
+    const double c = std::cos(half);
+    const int u = (axis + 1) % 3;
+    const int v = (axis + 2) % 3;
+    const double cos_theta = c * c - s * s;
+    const double sin_theta = 2.0 * s * c;
+    const double lu = momentum[u];
+    const double lv = momentum[v];
+    momentum[u] = cos_theta * lu + sin_theta * lv;
+    momentum[v] = cos_theta * lv - sin_theta * lu;
+    Eigen::Quaterniond step(c, 0.0, 0.0, 0.0);
+    step.vec()[axis] = s;
+    q = q * step;
   };
   turn(0, 0.5 * dt_s);
   turn(1, 0.5 * dt_s);
