@@ -99,7 +99,11 @@ struct Population {
   double bounding_radius_per_diameter() const {
     double largest = 0.5;
     for (const ClumpShape& shape : shapes) largest = std::max(largest, shape.bounding_radius);
-    return clumps() ? largest : 0.5;
+    return largest;
+  }
+  // The diameter of the sphere that holds the population's largest body: d_max for spheres.
+  double bounding_diameter_max_m() const {
+    return 2.0 * bounding_radius_per_diameter() * diameter_max_m;
   }
 };
 

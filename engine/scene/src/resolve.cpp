@@ -37,11 +37,6 @@ std::string brief(double value) {
   throw ConfigError(path, reason);
 }
 
-// The diameter of the sphere that holds the population's largest body: its diameter for spheres.
-double bounding_diameter_m(const Population& p) {
-  return 2.0 * p.bounding_radius_per_diameter() * p.diameter_max_m;
-}
-
 double positive(double value, const std::string& path) {
   if (!(value > 0.0)) reject(path, "must be > 0, got " + format_number(value));
   return value;
@@ -487,7 +482,7 @@ class Resolver {
           positive(in.shares(s).volume_fraction(), join(share_path, "volume_fraction"));
       r.shares.push_back({population, fraction});
       total += fraction;
-      largest_m = std::max(largest_m, bounding_diameter_m(c.populations[population]));
+      largest_m = std::max(largest_m, c.populations[population].bounding_diameter_max_m());
     }
     for (auto& share : r.shares) share.volume_fraction /= total;
     // Centres keep a radius from every face of the region.
@@ -505,7 +500,7 @@ class Resolver {
     l.jitter_m = non_negative(in.jitter_m(), join(path, "jitter_m"));
     // Neighbouring sites, each jittered towards the other, must not overlap.
     l.spacing_m = at_least(in.spacing_m(), join(path, "spacing_m"),
-                           bounding_diameter_m(c.populations[l.population]) + 2.0 * l.jitter_m,
+                           c.populations[l.population].bounding_diameter_max_m() + 2.0 * l.jitter_m,
                            "the population's largest (bounding) diameter + 2 x jitter_m");
     l.velocity_amplitude_m_per_s =
         non_negative(in.velocity_amplitude_m_per_s(), join(path, "velocity_amplitude_m_per_s"));

@@ -38,10 +38,6 @@ inline IndexRange chunk_range(std::int64_t n, int chunk, int chunks) {
 // inside the OpenMP region reaches every capture through the region's shared data and ran 1.6
 // times slower. One thread runs the loop in the caller.
 template <class Body>
-void run_range(Body body, std::int64_t begin, std::int64_t end) {
-  for (std::int64_t i = begin; i < end; ++i) body(i);
-}
-template <class Body>
 void run_range(Body body, IndexRange range) {
   for (std::int64_t i = range.begin; i < range.end; ++i) body(i);
 }
@@ -50,7 +46,7 @@ template <class Body>
 void parallel_for(int threads, std::int64_t n, const Body& body) {
   const int team = team_size(threads, n);
   if (team == 1) {
-    run_range(body, 0, n);
+    run_range(body, IndexRange{0, n});
     return;
   }
 #pragma omp parallel num_threads(team)
@@ -61,8 +57,7 @@ void parallel_for(int threads, std::int64_t n, const Body& body) {
 #else
     const std::int64_t part = 0, parts = 1;
 #endif
-    const IndexRange range = chunk_range(n, static_cast<int>(part), static_cast<int>(parts));
-    run_range(body, range.begin, range.end);
+    run_range(body, chunk_range(n, static_cast<int>(part), static_cast<int>(parts)));
   }
 }
 

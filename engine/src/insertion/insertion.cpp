@@ -128,10 +128,9 @@ InsertionReport::Entry insert_random_box(const SimulationConfig& config,
                                          const RandomBoxInsertion& spec,
                                          std::vector<NewParticle>& placed) {
   const PeriodicBox box(config.domain);
-  double largest = 0.0;
-  for (const Population& p : config.populations) largest = std::max(largest, p.diameter_max_m);
+  double largest = 0.0;  // bounding diameter: a sphere's own
   for (const Population& p : config.populations)
-    largest = std::max(largest, 2.0 * p.bounding_radius_per_diameter() * p.diameter_max_m);
+    largest = std::max(largest, p.bounding_diameter_max_m());
   OccupancyGrid grid(box, largest, placed);
   Random random(spec.seed);
 

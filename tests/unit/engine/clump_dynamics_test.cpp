@@ -167,7 +167,7 @@ TEST(ClumpOnSubstrate, ClumpsComeToRestLowerThanTheEquivalentSphere) {
 // collide at once, and spheres inserted at random above them.
 SimulationConfig clump_bed() {
   test::SceneBuilder scene;
-  const double side = 0.4e-3;
+  const double side = 0.52e-3;
   scene.models(TangentialModel::kMindlin, AdhesionModel::kJkr, true)
       .box(Vector3::Zero(), Vector3(side, side, 0.6e-3), false, true)
       .gravity(Vector3(0, 0, -9.81))
@@ -180,7 +180,7 @@ SimulationConfig clump_bed() {
   lattice.population = clumps;
   lattice.jitter_m = 0.2e-6;
   lattice.spacing_m = 2.0 * shape.bounding_radius * 2.0 * kRadius + 2.0 * lattice.jitter_m + 0.1e-6;
-  lattice.region = {Vector3::Zero(), Vector3::Constant(10 * lattice.spacing_m)};
+  lattice.region = {Vector3::Zero(), lattice.spacing_m * Vector3(14, 14, 10)};
   lattice.velocity_amplitude_m_per_s = 0.5;
   lattice.seed = 3;
   c.insertions.push_back(lattice);
@@ -196,7 +196,8 @@ SimulationConfig clump_bed() {
 TEST(ClumpBed, OneAndTwoThreadsAndARestartGiveTheSameBits) {
   Simulation one(clump_bed());
   one.set_threads(1);
-  ASSERT_GT(one.spheres().size(), 2048);
+  // Over 2,048 bodies (and so spheres and pairs): every parallel loop splits on two threads.
+  ASSERT_GT(one.bodies().size(), 2048);
   one.step(750);
   const StateArchive saved = one.save_state();
   one.step(750);
