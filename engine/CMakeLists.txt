@@ -8,6 +8,7 @@ add_library(powderdem_engine
   src/neighbor/cell_list.cpp
   src/pipeline/contact_forces.cpp
   src/pipeline/contact_lists.cpp
+  src/pipeline/heat.cpp
   src/pipeline/reductions.cpp
   src/pipeline/simulation.cpp
   src/pipeline/simulation_state.cpp
@@ -18,6 +19,7 @@ add_library(powderdem_engine
   src/shapes/shape_generator.cpp
   src/shapes/shape_targets.cpp
   src/shapes/triangle_mesh.cpp
+  src/thermal/radiation_list.cpp
 )
 target_include_directories(powderdem_engine
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -165,6 +165,41 @@ struct Guards {
   std::int64_t check_interval_steps = 100;
 };
 
+// Heat transfer (the paper's "Heat transfer for multisphere particles"): one temperature per
+// body, conduction through contacts (with each other, the walls and the blade), radiation
+// between nearby spheres and to the substrate. Absent from a config: nothing thermal exists.
+struct FrozenMechanics {
+  // Mechanics freeze when, at a check, the kinetic energy is below this fraction of
+  // sum m |g| d_eq and no body has moved more than `displacement_ratio` x the smallest
+  // equivalent diameter since the last check.
+  double kinetic_energy_ratio = 1e-7;
+  double displacement_ratio = 1e-3;
+  std::int64_t check_interval_steps = 1000;
+  // Mechanics resume when a body's temperature has changed the softened modulus E*_T(T) of its
+  // own material by more than this fraction since the freeze.
+  double modulus_change = 0.01;
+  // The frozen thermal step: this fraction of the explicit stability limit, at most
+  // max_thermal_step_s, and a whole number of mechanical steps.
+  double thermal_step_fraction = 0.05;
+  double max_thermal_step_s = 1e-3;
+};
+
+struct HeatTransfer {
+  bool conduction = true;
+  bool radiation = true;
+  bool convection = false;   // to the ambient, h_conv of the material
+  bool latent_heat = false;  // L_f as an apparent heat capacity around T_m
+  double ambient_temperature_k = 393.0;
+  double reference_diameter_m = 29.6e-6;   // D50 of the shielding factor and the cut-off
+  double radiation_cutoff_diameters = 1.5;  // sphere centres closer than this x D50 exchange
+  double radiation_skin_diameters = 0.25;   // margin of the radiation list, x D50
+  // 0: the radiation list is rebuilt when a sphere has moved half its skin (exact); n > 0: every
+  // n-th thermal update, whatever the motion (cheaper, may miss pairs that close in between).
+  std::int64_t radiation_list_interval = 0;
+  std::int64_t interval_steps = 1;  // the thermal update runs every n-th mechanical step
+  std::optional<FrozenMechanics> frozen_mechanics;
+};
+
 // How often a run records its state; used by the drivers (CLI, server), not by the engine.
 struct OutputSettings {
   double snapshot_interval_s = 1e-3;  // full particle snapshots
@@ -183,6 +218,7 @@ struct SimulationConfig {
   TimeStep time_step;
   double end_time_s = 0.0;
   Guards guards;
+  std::optional<HeatTransfer> heat;  // none: no thermal state, no thermal stage
   double skin_m = 0.0;  // 0: a tenth of the largest diameter
 };
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,6 +25,30 @@ std::string_view phase_name(Phase phase);
 struct WallLoad {
   std::string name;  // the plane's name ("substrate", ...) or "blade"
   Vector3 force_n = Vector3::Zero();
+  double heat_flow_w = 0.0;  // into the bodies through this wall, of the last thermal update
+  double heat_in_j = 0.0;    // into the bodies through this wall since the start
+};
+
+// The heat books of a run with heat transfer, in J unless stated: nothing is created or lost, so
+// content - initial content = from walls + from ambient - removed, to round-off.
+struct HeatDiagnostics {
+  double heat_content_j = 0.0;  // sum m (c_p T + L_f f(T)) over the bodies present
+  double initial_heat_content_j = 0.0;
+  double heat_from_walls_j = 0.0;    // through the walls, the substrate and the blade
+  double heat_from_ambient_j = 0.0;  // by convection
+  double heat_removed_j = 0.0;       // carried off by bodies that left the domain
+  double substrate_heat_flow_w = 0.0;  // into the bodies, of the last thermal update
+  double max_rate_per_s = 0.0;  // largest conductance / heat capacity of a body, last update
+  std::int64_t updates = 0;     // thermal updates so far
+  std::int64_t substeps = 0;    // extra parts of updates split for explicit stability
+  bool mechanics_frozen = false;
+  std::int64_t frozen_steps = 0;  // steps taken with mechanics frozen
+  std::int64_t freezes = 0;
+
+  double balance_error_j() const {
+    return heat_content_j - initial_heat_content_j - heat_from_walls_j - heat_from_ambient_j +
+           heat_removed_j;
+  }
 };
 
 struct Diagnostics {
@@ -37,11 +62,14 @@ struct Diagnostics {
   double max_overlap_ratio = 0.0;  // largest overlap / smaller radius
   double max_speed_m_per_s = 0.0;
   double mean_temperature_k = 0.0;
+  double min_temperature_k = 0.0;
+  double max_temperature_k = 0.0;
   double blade_front_x_m = 0.0;
   std::int64_t removed_past_end = 0;  // centres beyond Domain::removal_x_m
   std::int64_t removed_outside = 0;   // centres outside the non-periodic faces of the box
   std::int64_t neighbor_rebuilds = 0;
   std::vector<WallLoad> wall_loads;  // the planes in scene order, then the blade
+  std::optional<HeatDiagnostics> heat;  // with heat transfer on
 };
 
 // Where a step's time goes: one entry per stage of the step.

@@ -80,6 +80,41 @@ void fill_insertion(v1::Insertion& insertion,
   }
 }
 
+// D50 and the ambient from the first population (already filled), the rest from the engine.
+void fill_heat(v1::HeatTransfer& heat, const v1::Scene& s) {
+  const HeatTransfer engine;
+  if (!heat.has_conduction()) heat.set_conduction(engine.conduction);
+  if (!heat.has_radiation()) heat.set_radiation(engine.radiation);
+  if (!heat.has_convection()) heat.set_convection(engine.convection);
+  if (!heat.has_latent_heat()) heat.set_latent_heat(engine.latent_heat);
+  const bool populated = !s.populations().empty();
+  if (!heat.has_ambient_temperature_k()) {
+    heat.set_ambient_temperature_k(populated ? s.populations(0).temperature_k()
+                                             : engine.ambient_temperature_k);
+  }
+  if (!heat.has_reference_diameter_m()) {
+    heat.set_reference_diameter_m(
+        populated ? 0.5 * (s.populations(0).diameter_min_m() + s.populations(0).diameter_max_m())
+                  : engine.reference_diameter_m);
+  }
+  if (!heat.has_radiation_cutoff_diameters())
+    heat.set_radiation_cutoff_diameters(engine.radiation_cutoff_diameters);
+  if (!heat.has_radiation_skin_diameters())
+    heat.set_radiation_skin_diameters(engine.radiation_skin_diameters);
+  if (!heat.has_radiation_list_interval())
+    heat.set_radiation_list_interval(engine.radiation_list_interval);
+  if (!heat.has_interval_steps()) heat.set_interval_steps(engine.interval_steps);
+  if (!heat.has_frozen_mechanics()) return;
+  const FrozenMechanics rule;
+  v1::FrozenMechanics& f = *heat.mutable_frozen_mechanics();
+  if (!f.has_kinetic_energy_ratio()) f.set_kinetic_energy_ratio(rule.kinetic_energy_ratio);
+  if (!f.has_displacement_ratio()) f.set_displacement_ratio(rule.displacement_ratio);
+  if (!f.has_check_interval_steps()) f.set_check_interval_steps(rule.check_interval_steps);
+  if (!f.has_modulus_change()) f.set_modulus_change(rule.modulus_change);
+  if (!f.has_thermal_step_fraction()) f.set_thermal_step_fraction(rule.thermal_step_fraction);
+  if (!f.has_max_thermal_step_s()) f.set_max_thermal_step_s(rule.max_thermal_step_s);
+}
+
 }  // namespace
 
 double reference_diameter_m(const v1::Scene& scene, const std::string& material) {
@@ -195,6 +230,8 @@ v1::Scene with_defaults(const v1::Scene& scene) {
   if (!time_step.has_max_expected_speed_m_per_s()) {
     time_step.set_max_expected_speed_m_per_s(engine_defaults.time_step.max_expected_speed_m_per_s);
   }
+
+  if (s.has_heat()) fill_heat(*s.mutable_heat(), s);
 
   v1::Guards& guards = *s.mutable_guards();
   if (!guards.has_max_overlap_ratio())

@@ -74,6 +74,17 @@ double at_least(double value, const std::string& path, double bound, const std::
   return value;
 }
 
+constexpr std::int64_t kMaxHeatInterval = 1'000'000;
+
+std::int64_t count_in(std::int64_t value, const std::string& path, std::int64_t low,
+                      std::int64_t high) {
+  if (value < low || value > high) {
+    reject(path, "must be in [" + std::to_string(low) + ", " + std::to_string(high) + "], got " +
+                     std::to_string(value));
+  }
+  return value;
+}
+
 std::int64_t at_least_one(std::int64_t value, const std::string& path) {
   if (value < 1) reject(path, "must be >= 1, got " + std::to_string(value));
   return value;
@@ -281,6 +292,7 @@ class Resolver {
     convert_insertions(c);
     c.gravity_m_per_s2 = to_vector(scene_.gravity_m_per_s2());
     convert_time(c);
+    convert_heat(c);
     out.output.snapshot_interval_s =
         positive(scene_.output().snapshot_interval_s(), "output.snapshot_interval_s");
     out.output.series_interval_s =
@@ -567,6 +579,63 @@ class Resolver {
     c.guards.max_speed_m_per_s = positive(g.max_speed_m_per_s(), "guards.max_speed_m_per_s");
     c.guards.check_interval_steps =
         at_least_one(g.check_interval_steps(), "guards.check_interval_steps");
+  }
+
+  void convert_heat(SimulationConfig& c) const {
+    if (!scene_.has_heat()) return;
+    const v1::HeatTransfer& in = scene_.heat();
+    HeatTransfer& h = c.heat.emplace();
+    h.conduction = in.conduction();
+    h.radiation = in.radiation();
+    h.convection = in.convection();
+    h.latent_heat = in.latent_heat();
+    h.ambient_temperature_k = positive(in.ambient_temperature_k(), "heat.ambient_temperature_k");
+    h.reference_diameter_m = within(in.reference_diameter_m(), "heat.reference_diameter_m",
+                                    {0.0, 2.0 * largest_diameter_m_, false, true},
+                                    " (up to twice the largest diameter)");
+    h.radiation_cutoff_diameters = within(in.radiation_cutoff_diameters(),
+                                          "heat.radiation_cutoff_diameters", {0.0, 5.0, false, true});
+    h.radiation_skin_diameters = within(in.radiation_skin_diameters(),
+                                        "heat.radiation_skin_diameters", {0.0, 2.0, false, true});
+    // The list and the update cadence count steps: bounded so that no counter can overflow and a
+    // stale list cannot outlive a run.
+    h.radiation_list_interval =
+        count_in(in.radiation_list_interval(), "heat.radiation_list_interval", 0, kMaxHeatInterval);
+    h.interval_steps = count_in(in.interval_steps(), "heat.interval_steps", 1, kMaxHeatInterval);
+    if (h.radiation) {
+      const double reach_m =
+          (h.radiation_cutoff_diameters + h.radiation_skin_diameters) * h.reference_diameter_m;
+      const bool periodic[2] = {c.domain.periodic_x, c.domain.periodic_y};
+      for (int a = 0; a < 2; ++a) {
+        const double length_m = c.domain.upper_m[a] - c.domain.lower_m[a];
+        if (periodic[a] && length_m < 2.0 * reach_m) {
+          reject("heat.radiation_cutoff_diameters",
+                 "the radiation reach (cut-off + skin) x D50 = " + format_number(reach_m) +
+                     " m is more than half the periodic length in " + axis_names[a] + " (" +
+                     format_number(length_m) + " m)");
+        }
+      }
+    }
+    if (!in.has_frozen_mechanics()) return;
+    const v1::FrozenMechanics& f = in.frozen_mechanics();
+    FrozenMechanics& rule = h.frozen_mechanics.emplace();
+    rule.kinetic_energy_ratio = within(f.kinetic_energy_ratio(),
+                                       "heat.frozen_mechanics.kinetic_energy_ratio",
+                                       {0.0, 1.0, false, true});
+    rule.displacement_ratio = within(f.displacement_ratio(),
+                                     "heat.frozen_mechanics.displacement_ratio",
+                                     {0.0, 1.0, false, true});
+    rule.check_interval_steps = count_in(
+        f.check_interval_steps(), "heat.frozen_mechanics.check_interval_steps", 1,
+        kMaxHeatInterval);
+    rule.modulus_change = within(f.modulus_change(), "heat.frozen_mechanics.modulus_change",
+                                 {0.0, 1.0, false, true});
+    rule.thermal_step_fraction =
+        within(f.thermal_step_fraction(), "heat.frozen_mechanics.thermal_step_fraction",
+               {0.0, 1.0, false, true});
+    rule.max_thermal_step_s = within(f.max_thermal_step_s(),
+                                     "heat.frozen_mechanics.max_thermal_step_s",
+                                     {0.0, 1.0, false, true});
   }
 
   static void describe_time_step(const SimulationConfig& c, std::vector<std::string>& derivations) {

@@ -70,6 +70,7 @@ void Simulation::Impl::derive_parameters() {
     walls.push_back(blade->wall(time_s));
     wall_names.push_back("blade");
   }
+  configure_heat();
   build_stages();
 }
 
@@ -139,6 +140,7 @@ void Simulation::Impl::start() {
   run_contact_pass();
   reduce_contacts(false);
   check_overlap();
+  if (heat) heat->books.initial_content_j = heat_content_j();
 }
 
 // ------------------------------------------------------------------ Simulation
@@ -188,7 +190,11 @@ Diagnostics Simulation::diagnostics() const {
     d.kinetic_energy_j += kinetic_energy_j(s.bodies, i);
     d.max_speed_m_per_s = std::max(d.max_speed_m_per_s, s.bodies.velocity_m_per_s.col(i).norm());
   }
-  d.mean_temperature_k = s.bodies.size() > 0 ? s.bodies.temperature_k.mean() : 0.0;
+  if (s.bodies.size() > 0) {
+    d.mean_temperature_k = s.bodies.temperature_k.mean();
+    d.min_temperature_k = s.bodies.temperature_k.minCoeff();
+    d.max_temperature_k = s.bodies.temperature_k.maxCoeff();
+  }
   d.contact_count = s.contacts.contact_count;
   d.max_overlap_ratio = s.contacts.max_overlap_ratio;
   d.blade_front_x_m = s.blade_x_m();
@@ -197,6 +203,26 @@ Diagnostics Simulation::diagnostics() const {
   d.neighbor_rebuilds = s.rebuilds;
   for (std::size_t w = 0; w < s.contacts.wall_force_n.size(); ++w) {
     d.wall_loads.push_back({s.wall_names[w], s.contacts.wall_force_n[w]});
+  }
+  if (s.heat) {
+    const thermal::ThermalState& h = *s.heat;
+    HeatDiagnostics& out = d.heat.emplace();
+    for (std::size_t w = 0; w < d.wall_loads.size(); ++w) {
+      d.wall_loads[w].heat_flow_w = h.books.wall_heat_flow_w[w];
+      d.wall_loads[w].heat_in_j = h.books.wall_heat_in_j[w];
+      out.heat_from_walls_j += h.books.wall_heat_in_j[w];
+    }
+    if (h.substrate_wall >= 0) out.substrate_heat_flow_w = h.books.wall_heat_flow_w[h.substrate_wall];
+    out.heat_content_j = s.heat_content_j();
+    out.initial_heat_content_j = h.books.initial_content_j;
+    out.heat_from_ambient_j = h.books.ambient_heat_in_j;
+    out.heat_removed_j = h.books.removed_heat_j;
+    out.max_rate_per_s = h.max_rate_per_s;
+    out.updates = h.updates;
+    out.substeps = h.substeps;
+    out.mechanics_frozen = h.frozen.active;
+    out.frozen_steps = h.frozen.frozen_steps;
+    out.freezes = h.frozen.freezes;
   }
   return d;
 }
@@ -229,6 +255,9 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
   if (updated.populations.size() != current.populations.size()) {
     throw ConfigError("populations", "populations cannot change during a run");
   }
+  if (updated.heat.has_value() != current.heat.has_value()) {
+    throw ConfigError("heat", "heat transfer cannot be switched on or off during a run");
+  }
   for (std::size_t p = 0; p < updated.populations.size(); ++p) {
     const Population& a = updated.populations[p];
     const Population& b = current.populations[p];
@@ -247,6 +276,8 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
              : std::array<double, 3>{};
   };
   const bool blade_reshaped = blade_shape(updated.blade) != blade_shape(current.blade);
+  // A change may end the conditions mechanics froze under: they resume, and may freeze again.
+  impl_->thaw();
   SimulationConfig next = updated;
   next.insertions = current.insertions;  // already carried out
   impl_->config = std::move(next);

@@ -22,6 +22,7 @@
 #include "pipeline/contact_pass.hpp"
 #include "pipeline/reductions.hpp"
 #include "powderdem/simulation.hpp"
+#include "thermal/thermal_state.hpp"
 
 namespace powderdem {
 
@@ -88,6 +89,9 @@ struct Simulation::Impl {
   std::vector<OverlapScan> pair_scans;  // the reductions' per-chunk scans
   double reference_blade_x_m = 0.0;
   bool lists_stale = true;
+  std::int64_t body_order = 0;  // counts re-orderings (and removals) of the bodies
+
+  std::optional<thermal::ThermalState> heat;  // only with heat transfer on
 
   double time_s = 0.0;
   std::int64_t step = 0;
@@ -131,6 +135,29 @@ struct Simulation::Impl {
   void reorder_bodies(const std::vector<std::int32_t>& order);
   [[noreturn]] void fail(const std::string& what, std::int64_t body);
   Phase phase() const;
+
+  // heat transfer (heat.cpp)
+  void configure_heat();  // from config.heat, keeping the temperatures' books
+  double body_heat_capacity_j_per_k(std::int64_t i) const;  // m_i c, apparent with latent heat
+  double body_heat_content_j(std::int64_t i) const;
+  double heat_content_j() const;
+  void update_heat();  // the stage
+  void update_heat_through(std::int64_t through);
+  void heat_update(double step_s);
+  bool radiation_list_due() const;
+  void list_radiation_pairs();
+  void evaluate_heat_flows();
+  void sum_body_heat(std::int64_t i);
+  void book_heat(double step_s);
+  void check_melting();
+  // frozen mechanics
+  bool blade_due() const;  // the blade moves in the next step
+  void check_freeze();     // the stage
+  void freeze();
+  void thaw();  // mechanics resume from the next step
+  std::int64_t frozen_update_interval() const;
+  bool thermal_softening_moved() const;
+  void advance_frozen();
 
   // contact lists (contact_lists.cpp)
   bool needs_rebuild() const;

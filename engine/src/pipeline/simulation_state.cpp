@@ -46,6 +46,35 @@ void load_contacts(const StateArchive& archive, const std::string& list,
   }
 }
 
+// The thermal state beyond the temperatures (which are body fields): the radiation list, the
+// update clock, the heat books and the frozen mode.
+template <class Archive, class Heat>
+void archive_heat(Archive& archive, Heat& h) {
+  archive.field("heat.radiation_listed", h.radiation_listed);
+  archive.field("heat.radiation.a", h.radiation.pairs.a);
+  archive.field("heat.radiation.b", h.radiation.pairs.b);
+  archive.field("heat.radiation.shift_m", h.radiation.pairs.shift_m);
+  archive.field("heat.radiation.reference_position_m", h.radiation.reference_position_m);
+  archive.field("heat.radiation.updates_since_build", h.radiation.updates_since_build);
+  archive.field("heat.updated_through_step", h.updated_through_step);
+  archive.field("heat.updates", h.updates);
+  archive.field("heat.substeps", h.substeps);
+  archive.field("heat.max_rate_per_s", h.max_rate_per_s);
+  archive.field("heat.wall_heat_in_j", h.books.wall_heat_in_j);
+  archive.field("heat.wall_heat_flow_w", h.books.wall_heat_flow_w);
+  archive.field("heat.ambient_heat_in_j", h.books.ambient_heat_in_j);
+  archive.field("heat.removed_heat_j", h.books.removed_heat_j);
+  archive.field("heat.initial_content_j", h.books.initial_content_j);
+  archive.field("heat.frozen.active", h.frozen.active);
+  archive.field("heat.frozen.thermal_every_steps", h.frozen.thermal_every_steps);
+  archive.field("heat.frozen.steps_to_update", h.frozen.steps_to_update);
+  archive.field("heat.frozen.frozen_steps", h.frozen.frozen_steps);
+  archive.field("heat.frozen.freezes", h.frozen.freezes);
+  archive.field("heat.frozen.check_position_m", h.frozen.check_position_m);
+  archive.field("heat.frozen.check_order", h.frozen.check_order);
+  archive.field("heat.frozen.freeze_temperature_k", h.frozen.freeze_temperature_k);
+}
+
 // Every archived field, listed once for both directions: `Archive` is Saver (Run = const Impl) or
 // Loader (Run = Impl). Body and sphere arrays come from their field registries.
 template <class Archive, class Run>
@@ -77,6 +106,8 @@ void archive_state(Archive& archive, Run& run) {
   archive.field("wall_force_n", run.contacts.wall_force_n);
   archive.field("max_overlap_ratio", run.contacts.max_overlap_ratio);
   archive.field("max_overlap_sphere", run.contacts.max_overlap_sphere);
+  archive.field("body_order", run.body_order);
+  if (run.heat) archive_heat(archive, *run.heat);
 }
 
 struct Saver {
@@ -94,6 +125,9 @@ struct Saver {
   template <class Integer>
   void field(const std::string& name, const std::vector<Integer>& values) {
     archive.integers[name].assign(values.begin(), values.end());
+  }
+  void field(const std::string& name, const std::vector<double>& values) {
+    archive.reals[name] = values;
   }
   void field(const std::string& name, double value) { archive.reals[name] = {value}; }
   void field(const std::string& name, std::int64_t value) { archive.integers[name] = {value}; }
@@ -137,6 +171,7 @@ struct Loader {
     const auto& v = integers(name);
     values.assign(v.begin(), v.end());
   }
+  void field(const std::string& name, std::vector<double>& values) const { values = reals(name); }
   void field(const std::string& name, double& value) const { value = reals(name).at(0); }
   void field(const std::string& name, std::int64_t& value) const { value = integers(name).at(0); }
   void field(const std::string& name, bool& value) const { value = integers(name).at(0) != 0; }
@@ -163,6 +198,7 @@ void Simulation::Impl::restore(const StateArchive& archive) {
   team = resolve_threads(threads);
   gather();
   lists_rebuilt();
+  if (heat && heat->radiation_listed) heat->radiation.index(spheres.size());
 }
 
 }  // namespace powderdem

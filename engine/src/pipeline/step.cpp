@@ -21,15 +21,24 @@ void Simulation::Impl::build_stages() {
   stages.push_back({"lists", &Impl::update_lists});
   stages.push_back({"contact pass", &Impl::run_contact_pass});
   stages.push_back({"reductions, kick", &Impl::reduce_and_kick});
+  if (heat) stages.push_back({"heat", &Impl::update_heat, heat->settings.interval_steps});
   stages.push_back({"clock", &Impl::advance_clock});
   stages.push_back({"overlap guard", &Impl::check_overlap});
   stages.push_back({"state guard", &Impl::check_state, config.guards.check_interval_steps});
+  if (heat && heat->settings.frozen_mechanics) {
+    stages.push_back({"freeze check", &Impl::check_freeze,
+                      heat->settings.frozen_mechanics->check_interval_steps});
+  }
   profile.assign(stages.size(), StageTime{});
   for (std::size_t k = 0; k < stages.size(); ++k) profile[k].name = stages[k].name;
 }
 
 void Simulation::Impl::advance() {
   team = resolve_threads(threads);
+  if (heat && heat->frozen.active) {
+    advance_frozen();
+    return;
+  }
   const std::int64_t number = step + 1;
   for (std::size_t k = 0; k < stages.size(); ++k) {
     const Stage& stage = stages[k];
@@ -155,6 +164,7 @@ void Simulation::Impl::remove_escaped() {
   for (Eigen::Index i = first_leaving; i < n; ++i) {
     if (escaped(i, past_end)) {
       ++(past_end ? removed_past_end : removed_outside);
+      if (heat) heat->books.removed_heat_j += body_heat_content_j(i);
     } else {
       kept.push_back(static_cast<std::int32_t>(i));
     }
@@ -181,6 +191,8 @@ void Simulation::Impl::reorder_bodies(const std::vector<std::int32_t>& order) {
   }
   // Sphere indices changed: the lists must be rebuilt before the next force evaluation.
   lists_stale = true;
+  ++body_order;
+  if (heat) heat->radiation_listed = false;
 }
 
 void Simulation::Impl::fail(const std::string& what, std::int64_t body) {

@@ -1,0 +1,459 @@
+// The thermal stage: heat flows per contact, per radiation pair and per sphere, summed per body
+// in a fixed order, then the explicit update T_i += dt Q_i / (m_i c). Also the frozen-mechanics
+// mode, in which this stage runs alone on the contact network of the last mechanical step.
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "contact/modulus_kernel.hpp"
+#include "core/parallel_for.hpp"
+#include "integrate/velocity_verlet.hpp"
+#include "pipeline/simulation_impl.hpp"
+#include "thermal/heat_kernels.hpp"
+
+namespace powderdem {
+namespace thermal {
+
+HeatTables::HeatTables(const SimulationConfig& config)
+    : materials(static_cast<int>(config.materials.size())) {
+  std::vector<double> corrected;
+  for (const Material& m : config.materials) {
+    corrected.push_back(corrected_conductivity(m.thermal_conductivity_w_per_m_k,
+                                               m.youngs_modulus_pa, m.physical_youngs_modulus_pa));
+  }
+  for (int a = 0; a < materials; ++a) {
+    for (int b = 0; b < materials; ++b) {
+      pair_conductivity_w_per_m_k.push_back(contact_conductivity(corrected[a], corrected[b]));
+      pair_emissivity.push_back(
+          0.5 * (config.materials[a].emissivity + config.materials[b].emissivity));
+    }
+  }
+  for (const Population& p : config.populations) {
+    std::vector<double> ratios{4.0 * units::pi};
+    for (const ClumpShape& shape : p.shapes) ratios.push_back(4.0 * shape.surface_area);
+    area_per_radius_sq.push_back(std::move(ratios));
+  }
+}
+
+}  // namespace thermal
+
+namespace {
+
+// The explicit update is split once dt x (largest rate) exceeds this (stability needs <= 1).
+constexpr double kThermalStabilityMargin = 0.5;
+
+// Slots of the pair loop are zeroed for pairs that do not exchange, so a sum over a row needs no
+// branch (see ContactResults: adding +0 leaves a sum's bits alone).
+struct SlotWrite {
+  Eigen::VectorXd& heat_w;
+  Eigen::VectorXd& conductance_w_per_k;
+  POWDERDEM_LOOP_BODY void put(std::int32_t slot_a, std::int32_t slot_b, double into_a_w,
+                               double conductance_w_per_k_value) {
+    heat_w[slot_a] = into_a_w;
+    heat_w[slot_b] = -into_a_w;
+    conductance_w_per_k[slot_a] = conductance_w_per_k_value;
+    conductance_w_per_k[slot_b] = conductance_w_per_k_value;
+  }
+};
+
+}  // namespace
+
+void Simulation::Impl::configure_heat() {
+  if (!config.heat) {
+    heat.reset();
+    return;
+  }
+  if (!heat) heat.emplace();
+  thermal::ThermalState& h = *heat;
+  h.settings = *config.heat;
+  h.tables = thermal::HeatTables(config);
+  h.substrate_wall = !config.planes.empty() && config.planes.front().name == "substrate" ? 0 : -1;
+  h.books.wall_heat_in_j.resize(walls.size(), 0.0);
+  h.books.wall_heat_flow_w.resize(walls.size(), 0.0);
+  h.radiation_listed = false;  // the cut-off or the skin may have changed
+}
+
+double Simulation::Impl::body_heat_capacity_j_per_k(std::int64_t i) const {
+  const Material& m = config.materials[config.populations[bodies.population[i]].material];
+  const double c = heat->settings.latent_heat
+                       ? thermal::apparent_heat_capacity_j_per_kg_k(
+                             m.heat_capacity_j_per_kg_k, m.latent_heat_j_per_kg,
+                             bodies.temperature_k[i], m.melting_temperature_k, m.transition_width_k)
+                       : m.heat_capacity_j_per_kg_k;
+  return bodies.mass_kg[i] * c;
+}
+
+double Simulation::Impl::body_heat_content_j(std::int64_t i) const {
+  const Material& m = config.materials[config.populations[bodies.population[i]].material];
+  double per_kg = m.heat_capacity_j_per_kg_k * bodies.temperature_k[i];
+  if (heat->settings.latent_heat) {
+    per_kg += m.latent_heat_j_per_kg * thermal::molten_fraction(bodies.temperature_k[i],
+                                                                m.melting_temperature_k,
+                                                                m.transition_width_k);
+  }
+  return bodies.mass_kg[i] * per_kg;
+}
+
+double Simulation::Impl::heat_content_j() const {
+  double total = 0.0;
+  for (Eigen::Index i = 0; i < bodies.size(); ++i) total += body_heat_content_j(i);
+  return total;
+}
+
+// Brings the temperatures to the end of mechanical step `through`, from where the last update left
+// them.
+void Simulation::Impl::update_heat_through(std::int64_t through) {
+  const std::int64_t elapsed = through - heat->updated_through_step;
+  heat->updated_through_step = through;
+  if (elapsed > 0) heat_update(static_cast<double>(elapsed) * dt_s);
+}
+
+// The stage runs before the clock advances: it brings the temperatures to the end of this step.
+void Simulation::Impl::update_heat() { update_heat_through(step + 1); }
+
+void Simulation::Impl::list_radiation_pairs() {
+  thermal::ThermalState& h = *heat;
+  const double d50 = h.settings.reference_diameter_m;
+  const double reach =
+      (h.settings.radiation_cutoff_diameters + h.settings.radiation_skin_diameters) * d50;
+  const double smallest_radius = spheres.size() > 0 ? spheres.radius_m.minCoeff() : 0.0;
+  const neighbor::PairQuery query{spheres.position_m, spheres.radius_m, spheres.owner, box,
+                                  std::max(0.0, reach - 2.0 * smallest_radius),  team};
+  h.radiation.build(query, reach, h.radiation_cells);
+  h.radiation_listed = true;
+}
+
+bool Simulation::Impl::radiation_list_due() const {
+  const thermal::ThermalState& h = *heat;
+  if (!h.radiation_listed) return true;
+  const std::int64_t interval = h.settings.radiation_list_interval;
+  if (interval > 0) return h.radiation.updates_since_build >= interval;
+  const double half_skin =
+      0.5 * h.settings.radiation_skin_diameters * h.settings.reference_diameter_m;
+  const Eigen::Index n = spheres.size();
+  const std::int64_t moved = parallel_find_first(team, n, [&](std::int64_t s) {
+    return (spheres.position_m.col(s) - h.radiation.reference_position_m.col(s)).squaredNorm() >=
+           half_skin * half_skin;
+  });
+  return moved < n;
+}
+
+// Every contact's and radiation pair's heat flow (one writer per slot), in one parallel region.
+void Simulation::Impl::evaluate_heat_flows() {
+  thermal::ThermalState& h = *heat;
+  const thermal::HeatTables& tables = h.tables;
+  const auto pair_count = static_cast<std::int64_t>(pairs.size());
+  const auto wall_count = static_cast<std::int64_t>(wall_candidates.size());
+  const auto radiation_count = static_cast<std::int64_t>(h.radiation.pairs.size());
+  const bool conduction = h.settings.conduction;
+  const bool radiation = h.settings.radiation;
+  const double d50 = h.settings.reference_diameter_m;
+  const double cutoff = h.settings.radiation_cutoff_diameters * d50;
+  h.pair_slot_heat_w.setZero(2 * pair_count);
+  h.pair_slot_conductance_w_per_k.setZero(2 * pair_count);
+  h.wall_contact_heat_w.setZero(wall_count);
+  h.radiation_slot_heat_w.setZero(2 * radiation_count);
+  h.radiation_slot_conductance_w_per_k.setZero(2 * radiation_count);
+  SlotWrite pair_slots{h.pair_slot_heat_w, h.pair_slot_conductance_w_per_k};
+  SlotWrite radiation_slots{h.radiation_slot_heat_w, h.radiation_slot_conductance_w_per_k};
+  const Eigen::VectorXd& temperature = bodies.temperature_k;
+  const int chunks =
+      chunk_count(team, std::max({pair_count, wall_count, radiation_count}));
+  for_each_chunk(chunks, [&](int chunk) {
+    if (conduction) {
+      run_range(
+          [&](std::int64_t k) POWDERDEM_LOOP_BODY {
+            if (!pair_results.touching[k]) return;
+            const int a = pairs.a[k];
+            const int b = pairs.b[k];
+            const int oa = spheres.owner[a];
+            const int ob = spheres.owner[b];
+            // Delta_ij: between the bodies' centres of mass, in the pair's periodic image.
+            const double distance =
+                (bodies.position_m.col(ob) + pairs.shift_m[k] - bodies.position_m.col(oa)).norm();
+            const double conductance = thermal::conduction_conductance_w_per_k(
+                tables.conductivity(spheres.material[a], spheres.material[b]),
+                pair_results.contact_radius_m[k], distance);
+            pair_slots.put(incidence.slot_of_a[k], incidence.slot_of_b[k],
+                           conductance * (temperature[ob] - temperature[oa]), conductance);
+          },
+          chunk_range(pair_count, chunk, chunks));
+      run_range(
+          [&](std::int64_t k) POWDERDEM_LOOP_BODY {
+            if (!wall_results.touching[k]) return;
+            const int s = wall_candidates.sphere[k];
+            const Wall& wall = walls[wall_candidates.wall[k]];
+            const int owner = spheres.owner[s];
+            // The wall is isothermal: Delta is from the body's centre of mass to the contact
+            // point on the wall's surface, the body's half of a particle-particle path.
+            const WallProximity near = wall_proximity(wall, spheres.position_m.col(s));
+            const Vector3 contact_point = spheres.position_m.col(s) - near.distance * near.normal;
+            const double distance = (contact_point - bodies.position_m.col(owner)).norm();
+            const double conductance = thermal::conduction_conductance_w_per_k(
+                tables.conductivity(wall.material, spheres.material[s]),
+                wall_results.contact_radius_m[k], distance);
+            h.wall_contact_heat_w[k] = conductance * (wall.temperature_k - temperature[owner]);
+          },
+          chunk_range(wall_count, chunk, chunks));
+    }
+    if (radiation) {
+      const thermal::RadiationList& list = h.radiation;
+      run_range(
+          [&](std::int64_t k) POWDERDEM_LOOP_BODY {
+            const int a = list.pairs.a[k];
+            const int b = list.pairs.b[k];
+            const double distance = (spheres.position_m.col(b) + list.pairs.shift_m[k] -
+                                     spheres.position_m.col(a))
+                                        .norm();
+            if (distance >= cutoff) return;
+            const int oa = spheres.owner[a];
+            const int ob = spheres.owner[b];
+            const double ra = spheres.radius_m[a];
+            const double rb = spheres.radius_m[b];
+            // A_uv = 1/2 (A_i r_u^2/R_i^2 + A_j r_v^2/R_j^2) G(|r_u - r_v|)   (paper)
+            const double area =
+                0.5 *
+                (tables.area_ratio(bodies.population[oa], bodies.shape[oa]) * ra * ra +
+                 tables.area_ratio(bodies.population[ob], bodies.shape[ob]) * rb * rb) *
+                thermal::shielding_factor(distance, d50);
+            const double emissivity =
+                tables.emissivity(spheres.material[a], spheres.material[b]);
+            radiation_slots.put(
+                list.slot_of_a[k], list.slot_of_b[k],
+                thermal::radiated_w(emissivity, area, temperature[ob], temperature[oa]),
+                thermal::radiative_conductance_w_per_k(
+                    emissivity, area, std::max(temperature[oa], temperature[ob])));
+          },
+          chunk_range(radiation_count, chunk, chunks));
+    }
+  });
+}
+
+// Q_i and the sum of body i's conductances: its spheres' rows, the substrate's radiation to
+// them, and convection; each sum in a fixed order.
+void Simulation::Impl::sum_body_heat(std::int64_t i) {
+  thermal::ThermalState& h = *heat;
+  const thermal::HeatTables& tables = h.tables;
+  const double d50 = h.settings.reference_diameter_m;
+  const double cutoff = h.settings.radiation_cutoff_diameters * d50;
+  const double temperature = bodies.temperature_k[i];
+  const double area_ratio = tables.area_ratio(bodies.population[i], bodies.shape[i]);
+  double flow_w = 0.0;
+  double conductance = 0.0;
+  double substrate_w = 0.0;
+  const int first = bodies.first_sphere[i];
+  for (int s = first; s < first + bodies.sphere_count[i]; ++s) {
+    if (h.settings.conduction) {
+      for (std::int32_t slot = incidence.pair_first[s]; slot < incidence.pair_first[s + 1];
+           ++slot) {
+        flow_w += h.pair_slot_heat_w[slot];
+        conductance += h.pair_slot_conductance_w_per_k[slot];
+      }
+      for (std::int32_t k = incidence.wall_first[s]; k < incidence.wall_first[s + 1]; ++k) {
+        flow_w += h.wall_contact_heat_w[k];
+      }
+    }
+    if (h.settings.radiation) {
+      const thermal::RadiationList& list = h.radiation;
+      for (std::int32_t slot = list.row_first[s]; slot < list.row_first[s + 1]; ++slot) {
+        flow_w += h.radiation_slot_heat_w[slot];
+        conductance += h.radiation_slot_conductance_w_per_k[slot];
+      }
+      if (h.substrate_wall >= 0) {
+        const Wall& substrate = walls[h.substrate_wall];
+        // z_u: the height of the sphere's centre above the substrate.
+        const double height = wall_proximity(substrate, spheres.position_m.col(s)).distance;
+        if (height < cutoff) {
+          const double r = spheres.radius_m[s];
+          const double area = area_ratio * r * r * thermal::shielding_factor(height, d50);
+          const double emissivity = tables.emissivity(substrate.material, spheres.material[s]);
+          substrate_w +=
+              thermal::radiated_w(emissivity, area, substrate.temperature_k, temperature);
+          conductance +=
+              thermal::radiative_conductance_w_per_k(emissivity, area,
+                                                     std::max(temperature, substrate.temperature_k));
+        }
+      }
+    }
+  }
+  flow_w += substrate_w;
+  double convection_w = 0.0;
+  if (h.settings.convection) {
+    const Material& m = config.materials[config.populations[bodies.population[i]].material];
+    const double r = bodies.equivalent_radius_m[i];
+    const double area = area_ratio * r * r;
+    convection_w = thermal::convected_w(m.convection_coefficient_w_per_m2_k, area,
+                                        h.settings.ambient_temperature_k, temperature);
+    conductance += m.convection_coefficient_w_per_m2_k * area;
+  }
+  h.body_heat_w[i] = flow_w + convection_w;
+  h.body_substrate_radiation_w[i] = substrate_w;
+  h.body_convection_w[i] = convection_w;
+  // How fast body i relaxes towards its neighbours, for the stability scan.
+  h.body_rate_per_s[i] = conductance / body_heat_capacity_j_per_k(i);
+}
+
+void Simulation::Impl::heat_update(double step_s) {
+  thermal::ThermalState& h = *heat;
+  const Eigen::Index n = bodies.size();
+  if (h.settings.radiation) {
+    if (radiation_list_due()) list_radiation_pairs();
+    ++h.radiation.updates_since_build;
+  }
+  h.body_heat_w.resize(n);
+  h.body_substrate_radiation_w.resize(n);
+  h.body_convection_w.resize(n);
+  h.body_rate_per_s.resize(n);
+  auto flows = [&] {
+    evaluate_heat_flows();
+    parallel_for(team, n, [this](std::int64_t i) POWDERDEM_LOOP_BODY { sum_body_heat(i); });
+  };
+  flows();
+  h.max_rate_per_s = n > 0 ? h.body_rate_per_s.maxCoeff() : 0.0;
+  // Explicit Euler is stable while dt x (largest rate) <= 1 (Gershgorin on the conductance
+  // matrix); past half of that, the update is split into equal sub-steps on the same network.
+  const auto parts = static_cast<std::int64_t>(
+      std::max(1.0, std::ceil(step_s * h.max_rate_per_s / kThermalStabilityMargin)));
+  const double part_s = step_s / static_cast<double>(parts);
+  for (std::int64_t part = 0; part < parts; ++part) {
+    if (part > 0) flows();
+    parallel_for(team, n, [&](std::int64_t i) POWDERDEM_LOOP_BODY {
+      bodies.temperature_k[i] += part_s * h.body_heat_w[i] / body_heat_capacity_j_per_k(i);
+    });
+    book_heat(part_s);
+  }
+  ++h.updates;
+  h.substeps += parts - 1;
+  check_melting();
+}
+
+// What crossed the boundary in this update, summed serially in list and body order (the same
+// bits for any thread count).
+void Simulation::Impl::book_heat(double step_s) {
+  thermal::ThermalState& h = *heat;
+  std::fill(h.books.wall_heat_flow_w.begin(), h.books.wall_heat_flow_w.end(), 0.0);
+  if (h.settings.conduction) {
+    for (std::size_t k = 0; k < wall_candidates.size(); ++k) {
+      h.books.wall_heat_flow_w[wall_candidates.wall[k]] += h.wall_contact_heat_w[k];
+    }
+  }
+  if (h.substrate_wall >= 0 && h.settings.radiation) {
+    double radiated = 0.0;
+    for (Eigen::Index i = 0; i < bodies.size(); ++i) radiated += h.body_substrate_radiation_w[i];
+    h.books.wall_heat_flow_w[h.substrate_wall] += radiated;
+  }
+  for (std::size_t w = 0; w < h.books.wall_heat_flow_w.size(); ++w) {
+    h.books.wall_heat_in_j[w] += step_s * h.books.wall_heat_flow_w[w];
+  }
+  if (h.settings.convection) {
+    double convected = 0.0;
+    for (Eigen::Index i = 0; i < bodies.size(); ++i) convected += h.body_convection_w[i];
+    h.books.ambient_heat_in_j += step_s * convected;
+  }
+}
+
+void Simulation::Impl::check_melting() {
+  for (Eigen::Index i = 0; i < bodies.size(); ++i) {
+    const Material& m = config.materials[config.populations[bodies.population[i]].material];
+    if (!(bodies.temperature_k[i] < m.melting_temperature_k)) {
+      std::ostringstream what;
+      what << "temperature " << bodies.temperature_k[i] << " K reached the melting temperature "
+           << m.melting_temperature_k << " K of material '" << m.name
+           << "': the solid contact model does not hold for molten powder";
+      fail(what.str(), bodies.id[i]);
+    }
+  }
+}
+
+// ------------------------------------------------------------------ frozen mechanics
+
+bool Simulation::Impl::blade_due() const {
+  return blade && !blade->stopped() && blade->started(time_s + dt_s);
+}
+
+void Simulation::Impl::check_freeze() {
+  thermal::FrozenState& f = heat->frozen;
+  const FrozenMechanics& rule = *heat->settings.frozen_mechanics;
+  const Eigen::Index n = bodies.size();
+  const bool comparable = f.check_position_m.cols() == n && f.check_order == body_order;
+  bool still = comparable && n > 0 && !blade_due();
+  if (still) {
+    double kinetic = 0.0;
+    double scale = 0.0;
+    double smallest_diameter = std::numeric_limits<double>::infinity();
+    double largest_move_sq = 0.0;
+    const double g = config.gravity_m_per_s2.norm();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      kinetic += kinetic_energy_j(bodies, i);
+      scale += bodies.mass_kg[i] * g * 2.0 * bodies.equivalent_radius_m[i];
+      smallest_diameter = std::min(smallest_diameter, 2.0 * bodies.equivalent_radius_m[i]);
+      largest_move_sq = std::max(
+          largest_move_sq, (bodies.position_m.col(i) - f.check_position_m.col(i)).squaredNorm());
+    }
+    const double move_limit = rule.displacement_ratio * smallest_diameter;
+    still = kinetic <= rule.kinetic_energy_ratio * scale && largest_move_sq <= move_limit * move_limit;
+  }
+  f.check_position_m = bodies.position_m;
+  f.check_order = body_order;
+  if (still) freeze();
+}
+
+void Simulation::Impl::freeze() {
+  thermal::FrozenState& f = heat->frozen;
+  f.active = true;
+  ++f.freezes;
+  f.freeze_temperature_k = bodies.temperature_k;
+  f.thermal_every_steps = frozen_update_interval();
+  f.steps_to_update = f.thermal_every_steps;
+}
+
+void Simulation::Impl::thaw() {
+  if (!heat || !heat->frozen.active) return;
+  update_heat_through(step);
+  heat->frozen.active = false;
+  heat->frozen.check_position_m.resize(3, 0);  // the next check only takes a reference
+}
+
+// Mechanical steps per frozen thermal update: the fraction of the stability limit 1/rate, at most
+// the stated maximum.
+std::int64_t Simulation::Impl::frozen_update_interval() const {
+  const FrozenMechanics& rule = *heat->settings.frozen_mechanics;
+  double step_s = rule.max_thermal_step_s;
+  if (heat->max_rate_per_s > 0.0)
+    step_s = std::min(step_s, rule.thermal_step_fraction / heat->max_rate_per_s);
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(step_s / dt_s));
+}
+
+bool Simulation::Impl::thermal_softening_moved() const {
+  const FrozenMechanics& rule = *heat->settings.frozen_mechanics;
+  if (!config.models.thermal_softening) return false;
+  for (Eigen::Index i = 0; i < bodies.size(); ++i) {
+    const Material& m = config.materials[config.populations[bodies.population[i]].material];
+    auto factor = [&](double t) {
+      return contact::softening_factor(t, m.melting_temperature_k, m.transition_width_k,
+                                       config.models.modulus_floor_fraction);
+    };
+    const double before = factor(heat->frozen.freeze_temperature_k[i]);
+    if (std::abs(factor(bodies.temperature_k[i]) - before) > rule.modulus_change * before)
+      return true;
+  }
+  return false;
+}
+
+// One step while frozen: the clock, and every thermal_every_steps steps a thermal update over
+// that span; mechanics resume when the blade is due or softening has moved.
+void Simulation::Impl::advance_frozen() {
+  thermal::FrozenState& f = heat->frozen;
+  advance_clock();
+  ++f.frozen_steps;
+  if (--f.steps_to_update == 0) {
+    update_heat_through(step);
+    f.thermal_every_steps = frozen_update_interval();
+    f.steps_to_update = f.thermal_every_steps;
+    if (thermal_softening_moved()) thaw();
+  }
+  if (blade_due()) thaw();
+}
+
+}  // namespace powderdem

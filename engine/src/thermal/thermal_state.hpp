@@ -1,0 +1,82 @@
+#pragma once
+// What a run with heat transfer keeps besides the body temperatures: the material tables of the
+// heat model, the radiation list, the per-contact heat flows of the last update, the energy
+// books, and the frozen-mechanics mode. A run without heat transfer has none of it.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "neighbor/cell_list.hpp"
+#include "powderdem/config.hpp"
+#include "thermal/radiation_list.hpp"
+
+namespace powderdem::thermal {
+
+// Per material and material pair, precomputed whenever the materials change.
+struct HeatTables {
+  int materials = 0;
+  std::vector<double> pair_conductivity_w_per_m_k;  // harmonic mean of the corrected k
+  std::vector<double> pair_emissivity;              // arithmetic mean
+  // A_i / R_i^2 per population and shape (4 pi for a sphere, 4 x the shape's area at d = 1):
+  // a sphere of radius r of such a body radiates from (A_i / R_i^2) r^2.
+  std::vector<std::vector<double>> area_per_radius_sq;  // [population][shape + 1]
+
+  HeatTables() = default;
+  explicit HeatTables(const SimulationConfig& config);
+  double conductivity(int a, int b) const { return pair_conductivity_w_per_m_k[a * materials + b]; }
+  double emissivity(int a, int b) const { return pair_emissivity[a * materials + b]; }
+  double area_ratio(int population, int shape) const {
+    return area_per_radius_sq[population][shape + 1];
+  }
+};
+
+// Heat that crossed the system's boundary since the start, in J, for the energy balance.
+struct HeatBooks {
+  std::vector<double> wall_heat_in_j;  // per wall (planes in scene order, then the blade)
+  double ambient_heat_in_j = 0.0;      // convection
+  double removed_heat_j = 0.0;         // the heat content of bodies that left
+  double initial_content_j = 0.0;      // at the start of the run
+  // Of the last update, in W: into the bodies through each wall.
+  std::vector<double> wall_heat_flow_w;
+};
+
+struct FrozenState {
+  bool active = false;
+  std::int64_t thermal_every_steps = 1;  // while frozen, a thermal update every this many steps
+  std::int64_t steps_to_update = 1;      // until the next one
+  std::int64_t frozen_steps = 0;         // steps taken frozen since the start
+  std::int64_t freezes = 0;
+  Eigen::Matrix3Xd check_position_m;     // body positions at the last check (empty: none)
+  std::int64_t check_order = -1;         // the body order they were taken in
+  Eigen::VectorXd freeze_temperature_k;  // body temperatures when mechanics froze
+};
+
+struct ThermalState {
+  HeatTransfer settings;
+  HeatTables tables;
+  int substrate_wall = -1;  // index of the substrate among the walls, -1: none
+  neighbor::CellList radiation_cells;
+  RadiationList radiation;
+  bool radiation_listed = false;  // the list matches the current sphere order
+  // Of the last update: per contact-pair incidence slot, per wall contact, per radiation slot
+  // (heat into the sphere, W), and per body Q_i and the sum of its conductances (W/K).
+  Eigen::VectorXd pair_slot_heat_w;
+  Eigen::VectorXd wall_contact_heat_w;
+  Eigen::VectorXd radiation_slot_heat_w;
+  Eigen::VectorXd pair_slot_conductance_w_per_k;
+  Eigen::VectorXd radiation_slot_conductance_w_per_k;
+  Eigen::VectorXd body_heat_w;
+  Eigen::VectorXd body_substrate_radiation_w;
+  Eigen::VectorXd body_convection_w;
+  Eigen::VectorXd body_rate_per_s;  // (sum of body i's conductances) / (m_i c)
+  double max_rate_per_s = 0.0;  // largest (sum of conductances) / (m c) of the last update
+  std::int64_t updated_through_step = 0;  // temperatures are those at the end of this step
+  std::int64_t updates = 0;
+  std::int64_t substeps = 0;  // updates split for stability, counted as their extra parts
+  HeatBooks books;
+  FrozenState frozen;
+};
+
+}  // namespace powderdem::thermal

@@ -1,0 +1,399 @@
+// Heat transfer against analytic and independent results: the conduction decay of two spheres in
+// contact, an isolated bed that keeps its heat, a sphere warmed by the substrate's radiation, a
+// layer that comes to the substrate's temperature, the coupling to the softened modulus and the
+// melting guard, conduction between clumps, and the bits across threads and restarts.
+//
+// Spheres are "held" by giving them a huge density and a correspondingly tiny heat capacity:
+// their heat capacity m c stays that of PA12 while contact forces cannot move them.
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "powderdem/errors.hpp"
+#include "powderdem/shape.hpp"
+#include "powderdem/simulation.hpp"
+#include "powderdem_test/clump_shapes.hpp"
+#include "powderdem_test/pa12.hpp"
+#include "powderdem_test/scene_builder.hpp"
+#include "powderdem_test/state_compare.hpp"
+
+namespace powderdem {
+namespace {
+
+using test::kRadius;
+
+constexpr double kSigma = 5.670374419e-8;  // Stefan-Boltzmann, W/(m^2 K^4)
+constexpr double kHeld = 1e12;             // density factor that keeps bodies still
+
+// Radiation and conduction off: tests switch on what they exercise.
+HeatTransfer no_heat_terms() {
+  HeatTransfer h;
+  h.conduction = false;
+  h.radiation = false;
+  h.reference_diameter_m = 2.0 * kRadius;
+  return h;
+}
+
+// PA12 whose density is `density_factor` times and heat capacity 1/(density_factor x speed-up)
+// times Table 1's, and whose conductivity needs no softening correction (E_ph = E).
+Material held_material(double density_factor, double heat_speed_up, double conductivity) {
+  Material m;
+  m.density_kg_per_m3 *= density_factor;
+  m.heat_capacity_j_per_kg_k /= density_factor * heat_speed_up;
+  m.physical_youngs_modulus_pa = m.youngs_modulus_pa;
+  m.thermal_conductivity_w_per_m_k = conductivity;
+  return m;
+}
+
+double heat_capacity(const Simulation& sim, Eigen::Index i) {
+  const Material& m = sim.config().materials[0];
+  return sim.bodies().mass_kg[i] * m.heat_capacity_j_per_kg_k;
+}
+
+// Hertz: a = sqrt(R* delta).
+double hertz_contact_radius(double r1, double r2, double overlap) {
+  return std::sqrt(r1 * r2 / (r1 + r2) * overlap);
+}
+
+TEST(Conduction, TwoSpheresInContactRelaxAtTheAnalyticRate) {
+  const double r1 = kRadius;
+  const double r2 = 0.8 * kRadius;
+  const double overlap = 0.01 * r2;
+  const double k = 0.05;  // W/(m K)
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(kHeld, 1e4, k);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->conduction = true;
+  scene.time_step(1e-7);
+  scene.sphere(Vector3::Zero(), Vector3::Zero(), 400.0, r1);
+  scene.sphere(Vector3(r1 + r2 - overlap, 0, 0), Vector3::Zero(), 380.0, r2);
+  Simulation sim(scene.build());
+  const double c1 = heat_capacity(sim, 0);
+  const double c2 = heat_capacity(sim, 1);
+  const double a = hertz_contact_radius(r1, r2, overlap);
+  const double rate = k * units::pi * a * a / (r1 + r2 - overlap) * (1.0 / c1 + 1.0 / c2);
+  const double content = c1 * 400.0 + c2 * 380.0;
+  const auto steps = static_cast<std::int64_t>(1.0 / (rate * sim.dt_s()));
+  ASSERT_GT(steps, 500);
+  sim.step(steps);
+  const double t = sim.time_s();
+  const double difference = sim.bodies().temperature_k[0] - sim.bodies().temperature_k[1];
+  // Euler's factor (1 - rate dt)^n against exp(-rate t): within rate^2 dt t / 2 relative.
+  EXPECT_NEAR(difference / (20.0 * std::exp(-rate * t)), 1.0, 2e-3);
+  const double now = c1 * sim.bodies().temperature_k[0] + c2 * sim.bodies().temperature_k[1];
+  EXPECT_NEAR(now / content, 1.0, 1e-14);
+  ASSERT_TRUE(sim.diagnostics().heat);
+  EXPECT_LT(std::abs(sim.diagnostics().heat->balance_error_j()), 1e-13 * content);
+}
+
+TEST(Conduction, AnIsolatedBedKeepsItsHeatAndApproachesTheMean) {
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(1.0, 1e5, 0.12);
+  Material adiabatic = scene.config().materials[0];
+  adiabatic.name = "adiabatic";
+  adiabatic.thermal_conductivity_w_per_m_k = 0.0;
+  scene.config().materials.push_back(adiabatic);
+  scene.gravity(Vector3(0, 0, -98.1));
+  scene.dissipation(test::kDissipation);
+  scene.time_step(5e-8);
+  scene.config().planes.push_back({"floor", Vector3(0, 0, -0.5e-3), Vector3::UnitZ(), 1, 500.0});
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->conduction = true;
+  scene.config().heat->radiation = true;
+  // A loose column of spheres, alternately hot and cold, that settles on the floor.
+  for (int k = 0; k < 24; ++k) {
+    const Vector3 at(((k % 3) - 1) * 2.2 * kRadius, ((k / 3 % 2) - 0.5) * 2.2 * kRadius,
+                     -0.5e-3 + kRadius * (1.05 + 2.1 * (k / 6)));
+    scene.sphere(at, Vector3::Zero(), k % 2 == 0 ? 400.0 : 360.0);
+  }
+  Simulation sim(scene.build());
+  const double spread_before = 40.0;
+  const double content = sim.diagnostics().heat->heat_content_j;
+  sim.step(40'000);
+  const Diagnostics d = sim.diagnostics();
+  EXPECT_LT(std::abs(d.heat->balance_error_j()), 1e-12 * content);
+  EXPECT_NEAR(d.heat->heat_content_j / content, 1.0, 1e-12);
+  EXPECT_EQ(d.heat->heat_from_walls_j, 0.0);  // the floor is adiabatic
+  EXPECT_LT(d.max_temperature_k - d.min_temperature_k, 0.05 * spread_before);
+  EXPECT_NEAR(d.mean_temperature_k, 380.0, 1e-9);
+}
+
+// t(T) of m c dT/dt = K (T0^4 - T^4), K = sigma eps A G: the closed form
+// t = [ln((T0 + T)/(T0 - T)) + 2 atan(T/T0)] / (4 K' T0^3), K' = K/(m c).
+double radiative_warming_time(double from_k, double to_k, double t0_k, double rate_coefficient) {
+  auto primitive = [t0_k](double t) {
+    return std::log((t0_k + t) / (t0_k - t)) + 2.0 * std::atan(t / t0_k);
+  };
+  return (primitive(to_k) - primitive(from_k)) / (4.0 * rate_coefficient * t0_k * t0_k * t0_k);
+}
+
+TEST(Radiation, ASphereAboveTheSubstrateWarmsAsTheStefanBoltzmannLawSays) {
+  const double d50 = 2.0 * kRadius;
+  const double t0 = 443.0;
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(1.0, 100.0, 0.12);
+  scene.substrate(t0);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->radiation = true;
+  scene.time_step(1e-6);
+  const double height = d50;  // G(D50) = 1/2
+  scene.sphere(Vector3(0, 0, height), Vector3::Zero(), 393.0);
+  Simulation sim(scene.build());
+  const Material& m = sim.config().materials[0];
+  const double area = 4.0 * units::pi * kRadius * kRadius;
+  const double coefficient =
+      kSigma * m.emissivity * area * 0.5 / (sim.bodies().mass_kg[0] * m.heat_capacity_j_per_kg_k);
+  sim.step(5000);
+  const double reached = sim.bodies().temperature_k[0];
+  EXPECT_GT(reached, 400.0);
+  EXPECT_NEAR(radiative_warming_time(393.0, reached, t0, coefficient) / sim.time_s(), 1.0, 2e-3);
+  const Diagnostics d = sim.diagnostics();
+  EXPECT_GT(d.heat->substrate_heat_flow_w, 0.0);
+  EXPECT_NEAR(d.heat->heat_from_walls_j / (d.heat->heat_content_j - d.heat->initial_heat_content_j),
+              1.0, 1e-12);
+}
+
+// With the cut-off at 1 D50 (where the shielding factor is still 1/2), a sphere just inside it
+// exchanges heat and one just outside exchanges none.
+TEST(Radiation, SpheresPastTheCutOffExchangeNothing) {
+  const double d50 = 2.0 * kRadius;
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(1.0, 100.0, 0.12);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->radiation = true;
+  scene.config().heat->radiation_cutoff_diameters = 1.0;
+  scene.sphere(Vector3::Zero(), Vector3::Zero(), 420.0);
+  scene.sphere(Vector3(0.99 * d50, 0, 0), Vector3::Zero(), 380.0);
+  scene.sphere(Vector3(-1.01 * d50, 0, 0), Vector3::Zero(), 380.0);
+  Simulation sim(scene.build());
+  sim.step(10);
+  EXPECT_LT(sim.bodies().temperature_k[0], 420.0);
+  EXPECT_GT(sim.bodies().temperature_k[1], 380.0);
+  EXPECT_EQ(sim.bodies().temperature_k[2], 380.0);
+}
+
+// Two layers of spheres resting on the hot substrate; with `frozen` mechanics may freeze.
+SimulationConfig layer_on_substrate(bool frozen) {
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(1.0, 1e3, 0.12);
+  scene.box(Vector3(0, 0, 0), Vector3(8 * kRadius * 2.0, 8 * kRadius * 2.0, 0.3e-3), true, true);
+  scene.substrate(443.0);
+  scene.gravity(Vector3(0, 0, -9.81));
+  scene.models(TangentialModel::kMindlin, AdhesionModel::kJkr, false);
+  scene.dissipation(test::kDissipation);
+  scene.time_step(5e-8);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->conduction = true;
+  scene.config().heat->radiation = true;
+  if (frozen) {
+    FrozenMechanics rule;
+    rule.check_interval_steps = 500;
+    rule.kinetic_energy_ratio = 1e-6;
+    rule.displacement_ratio = 1e-3;
+    scene.config().heat->frozen_mechanics = rule;
+  }
+  const double spacing = 2.0 * kRadius;
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 8; ++j) {
+      scene.sphere(Vector3((i + 0.5) * spacing, (j + 0.5) * spacing, kRadius), Vector3::Zero(),
+                   393.0);
+      scene.sphere(Vector3((i + 1.0) * spacing, (j + 1.0) * spacing,
+                           kRadius * (1.0 + std::sqrt(2.0))),
+                   Vector3::Zero(), 393.0);
+    }
+  }
+  return scene.build();
+}
+
+// Frozen, as a user would run it (the frozen mode follows the coupled run: the next test).
+TEST(LayerOnSubstrate, ComesToTheSubstrateTemperature) {
+  Simulation sim(layer_on_substrate(true));
+  sim.step(100'000);  // 5 ms
+  const Diagnostics d = sim.diagnostics();
+  EXPECT_GT(d.min_temperature_k, 443.0 - 0.5);
+  EXPECT_LE(d.max_temperature_k, 443.0 + 1e-9);
+  EXPECT_LT(std::abs(d.heat->balance_error_j()), 1e-10 * d.heat->heat_content_j);
+}
+
+TEST(FrozenMechanics, FreezesAtRestAndFollowsTheFullyCoupledRun) {
+  Simulation full(layer_on_substrate(false));
+  Simulation frozen(layer_on_substrate(true));
+  const std::int64_t steps = 40'000;  // 2 ms, the layer still warming
+  full.step(steps);
+  frozen.step(steps);
+  const Diagnostics f = frozen.diagnostics();
+  EXPECT_GE(f.heat->freezes, 1);
+  EXPECT_GT(f.heat->frozen_steps, steps / 2);
+  const double rise = full.diagnostics().mean_temperature_k - 393.0;
+  ASSERT_GT(rise, 10.0);
+  EXPECT_NEAR(f.mean_temperature_k - 393.0, rise, 0.02 * rise);
+  EXPECT_LT(std::abs(f.heat->balance_error_j()), 1e-10 * f.heat->heat_content_j);
+}
+
+TEST(FrozenMechanics, AParameterChangeResumesMechanics) {
+  Simulation sim(layer_on_substrate(true));
+  sim.step(20'000);
+  ASSERT_TRUE(sim.diagnostics().heat->mechanics_frozen);
+  SimulationConfig updated = sim.config();
+  updated.gravity_m_per_s2 = Vector3(0, 0, -20.0);
+  sim.update_parameters(updated);
+  EXPECT_FALSE(sim.diagnostics().heat->mechanics_frozen);
+  const double z = sim.bodies().position_m(2, 0);
+  sim.step(200);
+  EXPECT_NE(sim.bodies().position_m(2, 0), z);  // mechanics move again
+}
+
+// Force at a fixed overlap against E*_T(T) of the paper while radiation heats the pair.
+TEST(Coupling, AContactHeatedTowardsTheMeltingPointSoftens) {
+  const double overlap = 0.01 * kRadius;
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(kHeld, 100.0, 0.12);
+  scene.models(TangentialModel::kNone, AdhesionModel::kNone, true);
+  scene.substrate(450.0);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->radiation = true;
+  scene.time_step(1e-6);
+  scene.sphere(Vector3(0, 0, 1.2 * kRadius), Vector3::Zero(), 393.0);
+  scene.sphere(Vector3(2.0 * kRadius - overlap, 0, 1.2 * kRadius), Vector3::Zero(), 393.0);
+  Simulation sim(scene.build());
+  const double e0 = test::pa12_effective_modulus();
+  double previous = std::numeric_limits<double>::infinity();
+  for (int block = 0; block < 6; ++block) {
+    sim.step(2000);
+    const BodyArrays& b = sim.bodies();
+    // The force of the last evaluation used the temperatures before the last thermal update,
+    // some 1e-2 K lower: 1e-4 of the modulus, well inside the tolerance.
+    const double distance = (b.position_m.col(1) - b.position_m.col(0)).norm();
+    const double delta = 2.0 * kRadius - distance;
+    const double force = b.force_n.col(1).norm();
+    ASSERT_LT(force, previous);
+    previous = force;
+    const double t_eval = sim.diagnostics().mean_temperature_k;
+    const double expected =
+        4.0 / 3.0 * e0 * test::softening(t_eval) * std::sqrt(0.5 * kRadius) * std::pow(delta, 1.5);
+    EXPECT_NEAR(force / expected, 1.0, 2e-3) << "at " << t_eval << " K";
+  }
+  EXPECT_GT(sim.diagnostics().mean_temperature_k, 430.0);
+}
+
+TEST(Coupling, ABedPastTheMeltingPointStopsWithADiagnostic) {
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(1.0, 1e4, 0.12);
+  scene.substrate(480.0);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->radiation = true;
+  scene.time_step(1e-6);
+  scene.sphere(Vector3(0, 0, 1.5 * kRadius), Vector3::Zero(), 440.0);
+  Simulation sim(scene.build());
+  try {
+    sim.step(100'000);
+    FAIL() << "the run went on at " << sim.diagnostics().max_temperature_k << " K";
+  } catch (const SimulationFailure& failure) {
+    EXPECT_NE(std::string(failure.what()).find("melting temperature"), std::string::npos)
+        << failure.what();
+  }
+  EXPECT_THROW(sim.step(1), SimulationFailure);
+}
+
+// Two rods side by side touch along four sphere pairs: the heat flow is the sum over exactly
+// those four contacts (Hertz radii, computed here), with Delta the distance of the centroids.
+TEST(ClumpConduction, EveryTouchingPairOfSpheresCountsOnce) {
+  const double k = 0.05;
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(kHeld, 1.0, k);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->conduction = true;
+  const int rods = scene.add_clump_population({test::rod_shape()});
+  Simulation probe = [&] {
+    test::SceneBuilder one = scene;
+    one.clump(rods, 0, Vector3::Zero(), Eigen::Quaterniond::Identity(), Vector3::Zero(),
+              Vector3::Zero());
+    return Simulation(one.build());
+  }();
+  const double r = probe.spheres().radius_m[0];
+  for (int s = 0; s < 4; ++s) {  // the rod lies along x
+    ASSERT_LT(probe.spheres().offset_m.col(s).tail<2>().norm(), 1e-3 * r);
+  }
+  const double overlap = 0.01 * r;
+  scene.clump(rods, 0, Vector3::Zero(), Eigen::Quaterniond::Identity(), Vector3::Zero(),
+              Vector3::Zero());
+  scene.clump(rods, 0, Vector3(0, 2.0 * r - overlap, 0), Eigen::Quaterniond::Identity(),
+              Vector3::Zero(), Vector3::Zero());
+  SimulationConfig config = scene.build();
+  std::get<ExplicitInsertion>(config.insertions.back()).particles[0].temperature_k = 400.0;
+  Simulation sim(config);
+  ASSERT_EQ(sim.spheres().size(), 8);
+  const double a = hertz_contact_radius(r, r, overlap);
+  const double conductance = 4.0 * k * units::pi * a * a / (2.0 * r - overlap);
+  const double c = heat_capacity(sim, 0);
+  sim.step(1);
+  EXPECT_EQ(sim.diagnostics().contact_count, 4);
+  const double expected_change = sim.dt_s() * conductance * (393.0 - 400.0) / c;
+  EXPECT_NEAR((sim.bodies().temperature_k[0] - 400.0) / expected_change, 1.0, 1e-6);
+}
+
+// A bed of 2,400 spheres, hot and cold, settling on the substrate with conduction and radiation:
+// over 2,048 bodies, so the thermal loops split across threads.
+SimulationConfig warm_bed() {
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(1.0, 1e3, 0.12);
+  const double side = 20 * 2.2 * kRadius;
+  scene.box(Vector3(0, 0, 0), Vector3(side, side, 0.6e-3), true, true);
+  scene.substrate(443.0);
+  scene.gravity(Vector3(0, 0, -98.1));
+  scene.dissipation(test::kDissipation);
+  scene.time_step(5e-8);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->conduction = true;
+  scene.config().heat->radiation = true;
+  scene.config().heat->frozen_mechanics = FrozenMechanics{};
+  for (int layer = 0; layer < 6; ++layer) {
+    for (int i = 0; i < 20; ++i) {
+      for (int j = 0; j < 20; ++j) {
+        const Vector3 at((i + 0.5) * 2.2 * kRadius, (j + 0.5) * 2.2 * kRadius,
+                         (1.2 + 2.3 * layer) * kRadius);
+        scene.sphere(at, Vector3(0, 0, -0.01 * ((i * 7 + j * 3 + layer) % 5)),
+                     (i + j + layer) % 2 == 0 ? 393.0 : 420.0);
+      }
+    }
+  }
+  return scene.build();
+}
+
+TEST(HeatBits, IndependentOfTheThreadCount) {
+  Simulation one(warm_bed());
+  Simulation two(warm_bed());
+  one.set_threads(1);
+  two.set_threads(2);
+  one.step(1500);
+  two.step(1500);
+  EXPECT_TRUE(test::identical_bodies(one.bodies(), two.bodies()));
+  EXPECT_EQ(one.diagnostics().heat->heat_from_walls_j, two.diagnostics().heat->heat_from_walls_j);
+}
+
+TEST(HeatBits, ARestartContinuesBitForBit) {
+  Simulation straight(warm_bed());
+  straight.step(1500);
+  Simulation first(warm_bed());
+  first.step(700);
+  Simulation resumed(warm_bed(), first.save_state());
+  resumed.step(800);
+  EXPECT_TRUE(test::identical_bodies(straight.bodies(), resumed.bodies()));
+  EXPECT_EQ(straight.diagnostics().heat->heat_from_walls_j,
+            resumed.diagnostics().heat->heat_from_walls_j);
+}
+
+TEST(HeatOff, AllocatesAndRunsNothingThermal) {
+  test::SceneBuilder scene;
+  scene.sphere(Vector3::Zero(), Vector3::Zero(), 400.0);
+  Simulation sim(scene.build());
+  sim.set_profiling(true);
+  sim.step(3);
+  for (const StageTime& stage : sim.stage_profile()) EXPECT_NE(stage.name, "heat");
+  EXPECT_FALSE(sim.diagnostics().heat);
+  EXPECT_EQ(sim.bodies().temperature_k[0], 400.0);
+}
+
+}  // namespace
+}  // namespace powderdem
