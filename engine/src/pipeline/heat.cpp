@@ -30,6 +30,7 @@ HeatTables::HeatTables(const SimulationConfig& config)
     }
   }
   for (const Population& p : config.populations) {
+    population_material.push_back(config.materials[p.material]);
     std::vector<double> ratios{4.0 * units::pi};
     for (const ClumpShape& shape : p.shapes) ratios.push_back(4.0 * shape.surface_area);
     area_per_radius_sq.push_back(std::move(ratios));
@@ -42,20 +43,6 @@ namespace {
 
 // The explicit update is split once dt x (largest rate) exceeds this (stability needs <= 1).
 constexpr double kThermalStabilityMargin = 0.5;
-
-// Slots of the pair loop are zeroed for pairs that do not exchange, so a sum over a row needs no
-// branch (see ContactResults: adding +0 leaves a sum's bits alone).
-struct SlotWrite {
-  Eigen::VectorXd& heat_w;
-  Eigen::VectorXd& conductance_w_per_k;
-  POWDERDEM_LOOP_BODY void put(std::int32_t slot_a, std::int32_t slot_b, double into_a_w,
-                               double conductance_w_per_k_value) {
-    heat_w[slot_a] = into_a_w;
-    heat_w[slot_b] = -into_a_w;
-    conductance_w_per_k[slot_a] = conductance_w_per_k_value;
-    conductance_w_per_k[slot_b] = conductance_w_per_k_value;
-  }
-};
 
 }  // namespace
 
@@ -75,7 +62,7 @@ void Simulation::Impl::configure_heat() {
 }
 
 double Simulation::Impl::body_heat_capacity_j_per_k(std::int64_t i) const {
-  const Material& m = config.materials[config.populations[bodies.population[i]].material];
+  const Material& m = heat->tables.population_material[bodies.population[i]];
   const double c = heat->settings.latent_heat
                        ? thermal::apparent_heat_capacity_j_per_kg_k(
                              m.heat_capacity_j_per_kg_k, m.latent_heat_j_per_kg,
@@ -85,7 +72,7 @@ double Simulation::Impl::body_heat_capacity_j_per_k(std::int64_t i) const {
 }
 
 double Simulation::Impl::body_heat_content_j(std::int64_t i) const {
-  const Material& m = config.materials[config.populations[bodies.population[i]].material];
+  const Material& m = heat->tables.population_material[bodies.population[i]];
   double per_kg = m.heat_capacity_j_per_kg_k * bodies.temperature_k[i];
   if (heat->settings.latent_heat) {
     per_kg += m.latent_heat_j_per_kg * thermal::molten_fraction(bodies.temperature_k[i],
@@ -112,16 +99,61 @@ void Simulation::Impl::update_heat_through(std::int64_t through) {
 // The stage runs before the clock advances: it brings the temperatures to the end of this step.
 void Simulation::Impl::update_heat() { update_heat_through(step + 1); }
 
+// Pairs beyond the cut-off, or beyond where G is exactly 0, exchange nothing: the list reaches
+// the nearer of the two, plus the skin.
+double Simulation::Impl::radiation_reach_m() const {
+  const HeatTransfer& rule = heat->settings;
+  return (std::min(rule.radiation_cutoff_diameters, thermal::kShieldingReachDiameters) +
+          rule.radiation_skin_diameters) *
+         rule.reference_diameter_m;
+}
+
 void Simulation::Impl::list_radiation_pairs() {
   thermal::ThermalState& h = *heat;
-  const double d50 = h.settings.reference_diameter_m;
-  const double reach =
-      (h.settings.radiation_cutoff_diameters + h.settings.radiation_skin_diameters) * d50;
+  const double reach = radiation_reach_m();
   const double smallest_radius = spheres.size() > 0 ? spheres.radius_m.minCoeff() : 0.0;
   const neighbor::PairQuery query{spheres.position_m, spheres.radius_m, spheres.owner, box,
-                                  std::max(0.0, reach - 2.0 * smallest_radius),  team};
+                                  std::max(0.0, reach - 2.0 * smallest_radius), team};
   h.radiation.build(query, reach, h.radiation_cells);
   h.radiation_listed = true;
+  derive_radiation_coefficients();
+}
+
+// sigma eps_uv (A_u + A_v)/2 per pair, A_u = (A_i/R_i^2) r_u^2; and each body's bound
+// 4 T^3 x (its pairs' coefficients + sigma eps A_u of its spheres near the substrate).
+void Simulation::Impl::derive_radiation_coefficients() {
+  thermal::ThermalState& h = *heat;
+  const thermal::HeatTables& tables = h.tables;
+  auto radiating_area = [&](int s) {
+    const int owner = spheres.owner[s];
+    const double r = spheres.radius_m[s];
+    return tables.area_ratio(bodies.population[owner], bodies.shape[owner]) * r * r;
+  };
+  const thermal::RadiationList& list = h.radiation;
+  h.radiation_pair_coefficient_w_per_k4.resize(static_cast<Eigen::Index>(list.pairs.size()));
+  h.body_radiation_bound_w_per_k4.setZero(bodies.size());
+  for (std::size_t k = 0; k < list.pairs.size(); ++k) {
+    const int a = list.pairs.a[k];
+    const int b = list.pairs.b[k];
+    const double coefficient = thermal::kStefanBoltzmann_w_per_m2_k4 *
+                               tables.emissivity(spheres.material[a], spheres.material[b]) * 0.5 *
+                               (radiating_area(a) + radiating_area(b));
+    h.radiation_pair_coefficient_w_per_k4[static_cast<Eigen::Index>(k)] = coefficient;
+    h.body_radiation_bound_w_per_k4[spheres.owner[a]] += 4.0 * coefficient;
+    h.body_radiation_bound_w_per_k4[spheres.owner[b]] += 4.0 * coefficient;
+  }
+  if (h.substrate_wall < 0) return;
+  const Wall& substrate = walls[h.substrate_wall];
+  for (Eigen::Index s = 0; s < spheres.size(); ++s) {
+    // The positions the list was built from: the same bound after a restart.
+    if (wall_proximity(substrate, list.reference_position_m.col(s)).distance >=
+        radiation_reach_m())
+      continue;
+    h.body_radiation_bound_w_per_k4[spheres.owner[s]] +=
+        4.0 * thermal::kStefanBoltzmann_w_per_m2_k4 *
+        tables.emissivity(substrate.material, spheres.material[s]) *
+        radiating_area(static_cast<int>(s));
+  }
 }
 
 bool Simulation::Impl::radiation_list_due() const {
@@ -149,15 +181,15 @@ void Simulation::Impl::evaluate_heat_flows() {
   const bool conduction = h.settings.conduction;
   const bool radiation = h.settings.radiation;
   const double d50 = h.settings.reference_diameter_m;
-  const double cutoff = h.settings.radiation_cutoff_diameters * d50;
+  const double cutoff =
+      std::min(h.settings.radiation_cutoff_diameters, thermal::kShieldingReachDiameters) * d50;
+  const double cutoff_sq = cutoff * cutoff;
   h.pair_slot_heat_w.setZero(2 * pair_count);
   h.pair_slot_conductance_w_per_k.setZero(2 * pair_count);
   h.wall_contact_heat_w.setZero(wall_count);
   h.radiation_slot_heat_w.setZero(2 * radiation_count);
-  h.radiation_slot_conductance_w_per_k.setZero(2 * radiation_count);
-  SlotWrite pair_slots{h.pair_slot_heat_w, h.pair_slot_conductance_w_per_k};
-  SlotWrite radiation_slots{h.radiation_slot_heat_w, h.radiation_slot_conductance_w_per_k};
   const Eigen::VectorXd& temperature = bodies.temperature_k;
+  const Eigen::VectorXd& fourth = h.body_fourth_power_k4;
   const int chunks =
       chunk_count(team, std::max({pair_count, wall_count, radiation_count}));
   for_each_chunk(chunks, [&](int chunk) {
@@ -175,8 +207,11 @@ void Simulation::Impl::evaluate_heat_flows() {
             const double conductance = thermal::conduction_conductance_w_per_k(
                 tables.conductivity(spheres.material[a], spheres.material[b]),
                 pair_results.contact_radius_m[k], distance);
-            pair_slots.put(incidence.slot_of_a[k], incidence.slot_of_b[k],
-                           conductance * (temperature[ob] - temperature[oa]), conductance);
+            const double into_a = conductance * (temperature[ob] - temperature[oa]);
+            h.pair_slot_heat_w[incidence.slot_of_a[k]] = into_a;
+            h.pair_slot_heat_w[incidence.slot_of_b[k]] = -into_a;
+            h.pair_slot_conductance_w_per_k[incidence.slot_of_a[k]] = conductance;
+            h.pair_slot_conductance_w_per_k[incidence.slot_of_b[k]] = conductance;
           },
           chunk_range(pair_count, chunk, chunks));
       run_range(
@@ -199,31 +234,21 @@ void Simulation::Impl::evaluate_heat_flows() {
     }
     if (radiation) {
       const thermal::RadiationList& list = h.radiation;
+      const thermal::ShieldingTable& shielding = h.shielding;
       run_range(
           [&](std::int64_t k) POWDERDEM_LOOP_BODY {
             const int a = list.pairs.a[k];
             const int b = list.pairs.b[k];
-            const double distance = (spheres.position_m.col(b) + list.pairs.shift_m[k] -
-                                     spheres.position_m.col(a))
-                                        .norm();
-            if (distance >= cutoff) return;
-            const int oa = spheres.owner[a];
-            const int ob = spheres.owner[b];
-            const double ra = spheres.radius_m[a];
-            const double rb = spheres.radius_m[b];
-            // A_uv = 1/2 (A_i r_u^2/R_i^2 + A_j r_v^2/R_j^2) G(|r_u - r_v|)   (paper)
-            const double area =
-                0.5 *
-                (tables.area_ratio(bodies.population[oa], bodies.shape[oa]) * ra * ra +
-                 tables.area_ratio(bodies.population[ob], bodies.shape[ob]) * rb * rb) *
-                thermal::shielding_factor(distance, d50);
-            const double emissivity =
-                tables.emissivity(spheres.material[a], spheres.material[b]);
-            radiation_slots.put(
-                list.slot_of_a[k], list.slot_of_b[k],
-                thermal::radiated_w(emissivity, area, temperature[ob], temperature[oa]),
-                thermal::radiative_conductance_w_per_k(
-                    emissivity, area, std::max(temperature[oa], temperature[ob])));
+            const Vector3 separation =
+                spheres.position_m.col(b) + list.pairs.shift_m[k] - spheres.position_m.col(a);
+            const double distance_sq = separation.squaredNorm();
+            if (distance_sq >= cutoff_sq) return;
+            // sigma eps A_uv (T_j^4 - T_i^4), A_uv = (A_u + A_v)/2 G(|r_u - r_v|)   (paper)
+            const double into_a = h.radiation_pair_coefficient_w_per_k4[k] *
+                                  shielding(std::sqrt(distance_sq), d50) *
+                                  (fourth[spheres.owner[b]] - fourth[spheres.owner[a]]);
+            h.radiation_slot_heat_w[list.slot_of_a[k]] = into_a;
+            h.radiation_slot_heat_w[list.slot_of_b[k]] = -into_a;
           },
           chunk_range(radiation_count, chunk, chunks));
     }
@@ -258,7 +283,6 @@ void Simulation::Impl::sum_body_heat(std::int64_t i) {
       const thermal::RadiationList& list = h.radiation;
       for (std::int32_t slot = list.row_first[s]; slot < list.row_first[s + 1]; ++slot) {
         flow_w += h.radiation_slot_heat_w[slot];
-        conductance += h.radiation_slot_conductance_w_per_k[slot];
       }
       if (h.substrate_wall >= 0) {
         const Wall& substrate = walls[h.substrate_wall];
@@ -266,13 +290,10 @@ void Simulation::Impl::sum_body_heat(std::int64_t i) {
         const double height = wall_proximity(substrate, spheres.position_m.col(s)).distance;
         if (height < cutoff) {
           const double r = spheres.radius_m[s];
-          const double area = area_ratio * r * r * thermal::shielding_factor(height, d50);
+          const double area = area_ratio * r * r * h.shielding(height, d50);
           const double emissivity = tables.emissivity(substrate.material, spheres.material[s]);
           substrate_w +=
               thermal::radiated_w(emissivity, area, substrate.temperature_k, temperature);
-          conductance +=
-              thermal::radiative_conductance_w_per_k(emissivity, area,
-                                                     std::max(temperature, substrate.temperature_k));
         }
       }
     }
@@ -280,12 +301,16 @@ void Simulation::Impl::sum_body_heat(std::int64_t i) {
   flow_w += substrate_w;
   double convection_w = 0.0;
   if (h.settings.convection) {
-    const Material& m = config.materials[config.populations[bodies.population[i]].material];
+    const Material& m = heat->tables.population_material[bodies.population[i]];
     const double r = bodies.equivalent_radius_m[i];
     const double area = area_ratio * r * r;
     convection_w = thermal::convected_w(m.convection_coefficient_w_per_m2_k, area,
                                         h.settings.ambient_temperature_k, temperature);
     conductance += m.convection_coefficient_w_per_m2_k * area;
+  }
+  if (h.settings.radiation) {
+    const double hottest = h.hottest_k;
+    conductance += h.body_radiation_bound_w_per_k4[i] * hottest * hottest * hottest;
   }
   h.body_heat_w[i] = flow_w + convection_w;
   h.body_substrate_radiation_w[i] = substrate_w;
@@ -305,10 +330,17 @@ void Simulation::Impl::heat_update(double step_s) {
   h.body_substrate_radiation_w.resize(n);
   h.body_convection_w.resize(n);
   h.body_rate_per_s.resize(n);
+  h.body_fourth_power_k4.resize(n);
   auto flows = [&] {
+    parallel_for(team, n, [&](std::int64_t i) POWDERDEM_LOOP_BODY {
+      const double t2 = bodies.temperature_k[i] * bodies.temperature_k[i];
+      h.body_fourth_power_k4[i] = t2 * t2;
+    });
     evaluate_heat_flows();
     parallel_for(team, n, [this](std::int64_t i) POWDERDEM_LOOP_BODY { sum_body_heat(i); });
   };
+  h.hottest_k = n > 0 ? bodies.temperature_k.maxCoeff() : 0.0;
+  for (const Wall& wall : walls) h.hottest_k = std::max(h.hottest_k, wall.temperature_k);
   flows();
   h.max_rate_per_s = n > 0 ? h.body_rate_per_s.maxCoeff() : 0.0;
   // Explicit Euler is stable while dt x (largest rate) <= 1 (Gershgorin on the conductance
@@ -355,7 +387,7 @@ void Simulation::Impl::book_heat(double step_s) {
 
 void Simulation::Impl::check_melting() {
   for (Eigen::Index i = 0; i < bodies.size(); ++i) {
-    const Material& m = config.materials[config.populations[bodies.population[i]].material];
+    const Material& m = heat->tables.population_material[bodies.population[i]];
     if (!(bodies.temperature_k[i] < m.melting_temperature_k)) {
       std::ostringstream what;
       what << "temperature " << bodies.temperature_k[i] << " K reached the melting temperature "
@@ -429,7 +461,7 @@ bool Simulation::Impl::thermal_softening_moved() const {
   const FrozenMechanics& rule = *heat->settings.frozen_mechanics;
   if (!config.models.thermal_softening) return false;
   for (Eigen::Index i = 0; i < bodies.size(); ++i) {
-    const Material& m = config.materials[config.populations[bodies.population[i]].material];
+    const Material& m = heat->tables.population_material[bodies.population[i]];
     auto factor = [&](double t) {
       return contact::softening_factor(t, m.melting_temperature_k, m.transition_width_k,
                                        config.models.modulus_floor_fraction);

@@ -145,7 +145,9 @@ struct Simulation::Impl {
   void update_heat_through(std::int64_t through);
   void heat_update(double step_s);
   bool radiation_list_due() const;
+  double radiation_reach_m() const;
   void list_radiation_pairs();
+  void derive_radiation_coefficients();
   void evaluate_heat_flows();
   void sum_body_heat(std::int64_t i);
   void book_heat(double step_s);

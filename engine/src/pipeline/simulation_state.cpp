@@ -198,7 +198,10 @@ void Simulation::Impl::restore(const StateArchive& archive) {
   team = resolve_threads(threads);
   gather();
   lists_rebuilt();
-  if (heat && heat->radiation_listed) heat->radiation.index(spheres.size());
+  if (heat && heat->radiation_listed) {
+    heat->radiation.index(spheres.size());
+    derive_radiation_coefficients();
+  }
 }
 
 }  // namespace powderdem

@@ -3,6 +3,8 @@
 // heat *into* the body (or sphere) it is computed for, in W, so heat runs from hot to cold: the
 // paper's radiation terms, written as (T_i^4 - T_j^4), are the heat leaving i.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "powderdem/units.hpp"
@@ -32,10 +34,44 @@ inline double conduction_conductance_w_per_k(double conductivity_w_per_m_k,
   return conductivity_w_per_m_k * units::pi * contact_radius_m * contact_radius_m / distance_m;
 }
 
+// Where the shielding argument x = 16 (d - D50)/D50 leaves [-6, 6], erf(x) is +-1 in double
+// precision: G is exactly 1 below and exactly 0 above. Pairs farther apart than this many D50
+// exchange nothing, whatever the cut-off.
+inline constexpr double kShieldingReachDiameters = 1.0 + 6.0 / 16.0;
+
 // G(d) = 1/2 [1 - erf((d - D50)/(D50/16))]                               (paper, shielding)
-inline double shielding_factor(double distance_m, double reference_diameter_m) {
-  return 0.5 * (1.0 - std::erf(16.0 * (distance_m - reference_diameter_m) / reference_diameter_m));
-}
+// tabulated over x in [-6, 6] with cubic Hermite interpolation on G and its
+// derivative -exp(-x^2)/sqrt(pi): within 1e-10 of the formula, at a fraction of erf's cost, for
+// the many radiation pairs of every thermal update.
+class ShieldingTable {
+ public:
+  ShieldingTable() {
+    for (int k = 0; k <= kIntervals; ++k) {
+      const double x = -kRange + k * kStep;
+      value_[k] = 0.5 * (1.0 - std::erf(x));
+      slope_[k] = -kStep * std::exp(-x * x) / std::sqrt(units::pi);  // dG/dk
+    }
+  }
+  double operator()(double distance_m, double reference_diameter_m) const {
+    const double x = 16.0 * (distance_m - reference_diameter_m) / reference_diameter_m;
+    if (!(x > -kRange)) return 1.0;
+    if (!(x < kRange)) return 0.0;
+    const double position = (x + kRange) * (1.0 / kStep);
+    const int k = std::min(static_cast<int>(position), kIntervals - 1);
+    const double t = position - k;
+    const double t2 = t * t;
+    const double t3 = t2 * t;
+    return (2 * t3 - 3 * t2 + 1) * value_[k] + (t3 - 2 * t2 + t) * slope_[k] +
+           (-2 * t3 + 3 * t2) * value_[k + 1] + (t3 - t2) * slope_[k + 1];
+  }
+
+ private:
+  static constexpr int kIntervals = 2048;
+  static constexpr double kRange = 6.0;
+  static constexpr double kStep = 2.0 * kRange / kIntervals;
+  std::array<double, kIntervals + 1> value_{};
+  std::array<double, kIntervals + 1> slope_{};
+};
 
 // A_i r_u^2 / R_i^2: the share of body i's real surface area A_i that sphere u of radius r_u
 // radiates from, R_i the body's (equivalent) radius                      (paper, A_uv and A_u)
@@ -50,13 +86,6 @@ inline double radiated_w(double emissivity, double area_m2, double from_k, doubl
   const double from2 = from_k * from_k;
   const double to2 = to_k * to_k;
   return kStefanBoltzmann_w_per_m2_k4 * emissivity * area_m2 * (from2 * from2 - to2 * to2);
-}
-
-// d/dT of the above at the hotter temperature, 4 sigma eps A T^3: the linearised conductance
-// that bounds the explicit step.
-inline double radiative_conductance_w_per_k(double emissivity, double area_m2, double hotter_k) {
-  return 4.0 * kStefanBoltzmann_w_per_m2_k4 * emissivity * area_m2 * hotter_k * hotter_k *
-         hotter_k;
 }
 
 // Q = h_conv A_i (T_ambient - T_i)                                       (convection)

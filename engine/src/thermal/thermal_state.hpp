@@ -10,6 +10,7 @@
 
 #include "neighbor/cell_list.hpp"
 #include "powderdem/config.hpp"
+#include "thermal/heat_kernels.hpp"
 #include "thermal/radiation_list.hpp"
 
 namespace powderdem::thermal {
@@ -22,6 +23,7 @@ struct HeatTables {
   // A_i / R_i^2 per population and shape (4 pi for a sphere, 4 x the shape's area at d = 1):
   // a sphere of radius r of such a body radiates from (A_i / R_i^2) r^2.
   std::vector<std::vector<double>> area_per_radius_sq;  // [population][shape + 1]
+  std::vector<Material> population_material;            // each population's material
 
   HeatTables() = default;
   explicit HeatTables(const SimulationConfig& config);
@@ -57,21 +59,28 @@ struct ThermalState {
   HeatTransfer settings;
   HeatTables tables;
   int substrate_wall = -1;  // index of the substrate among the walls, -1: none
+  ShieldingTable shielding;
   neighbor::CellList radiation_cells;
   RadiationList radiation;
   bool radiation_listed = false;  // the list matches the current sphere order
+  // Derived from the list and the spheres whenever it is built or restored: per pair
+  // sigma eps_uv A_uv / G, and per body an upper bound of its radiative conductance over T^3
+  // (every listed pair and the substrate at G = 1), for the stability scan.
+  Eigen::VectorXd radiation_pair_coefficient_w_per_k4;
+  Eigen::VectorXd body_radiation_bound_w_per_k4;
   // Of the last update: per contact-pair incidence slot, per wall contact, per radiation slot
   // (heat into the sphere, W), and per body Q_i and the sum of its conductances (W/K).
   Eigen::VectorXd pair_slot_heat_w;
   Eigen::VectorXd wall_contact_heat_w;
   Eigen::VectorXd radiation_slot_heat_w;
   Eigen::VectorXd pair_slot_conductance_w_per_k;
-  Eigen::VectorXd radiation_slot_conductance_w_per_k;
+  Eigen::VectorXd body_fourth_power_k4;  // T_i^4, once per update
   Eigen::VectorXd body_heat_w;
   Eigen::VectorXd body_substrate_radiation_w;
   Eigen::VectorXd body_convection_w;
   Eigen::VectorXd body_rate_per_s;  // (sum of body i's conductances) / (m_i c)
   double max_rate_per_s = 0.0;  // largest (sum of conductances) / (m c) of the last update
+  double hottest_k = 0.0;       // of the bodies and the walls, at the last update
   std::int64_t updated_through_step = 0;  // temperatures are those at the end of this step
   std::int64_t updates = 0;
   std::int64_t substeps = 0;  // updates split for stability, counted as their extra parts

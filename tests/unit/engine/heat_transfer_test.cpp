@@ -17,6 +17,7 @@
 #include "powderdem_test/pa12.hpp"
 #include "powderdem_test/scene_builder.hpp"
 #include "powderdem_test/state_compare.hpp"
+#include "thermal/heat_kernels.hpp"
 
 namespace powderdem {
 namespace {
@@ -382,6 +383,21 @@ TEST(HeatBits, ARestartContinuesBitForBit) {
   EXPECT_TRUE(test::identical_bodies(straight.bodies(), resumed.bodies()));
   EXPECT_EQ(straight.diagnostics().heat->heat_from_walls_j,
             resumed.diagnostics().heat->heat_from_walls_j);
+}
+
+TEST(Shielding, TheTableFollowsThePapersErrorFunction) {
+  const thermal::ShieldingTable table;
+  const double d50 = 29.6e-6;
+  double worst = 0.0;
+  for (int k = 0; k <= 200'000; ++k) {
+    const double d = d50 * (0.5 + 1.0 * k / 200'000);
+    const double exact = 0.5 * (1.0 - std::erf(16.0 * (d - d50) / d50));
+    worst = std::max(worst, std::abs(table(d, d50) - exact));
+  }
+  EXPECT_LT(worst, 1e-10);
+  EXPECT_EQ(table(d50 * thermal::kShieldingReachDiameters, d50), 0.0);
+  EXPECT_EQ(0.5 * (1.0 - std::erf(6.0)), 0.0);  // the reach is where the formula itself is 0
+  EXPECT_EQ(table(0.5 * d50, d50), 1.0);
 }
 
 TEST(HeatOff, AllocatesAndRunsNothingThermal) {
