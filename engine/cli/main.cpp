@@ -188,6 +188,10 @@ class Progress {
         format_duration(rate > 0.0 ? remaining_steps / rate : INFINITY).c_str(),
         std::string(phase_name(d.phase)).c_str(), static_cast<long long>(d.body_count),
         static_cast<long long>(d.contact_count));
+    if (d.heat) {
+      std::fprintf(stderr, "T %.1f..%.1f K%s   ", d.min_temperature_k, d.max_temperature_k,
+                   d.heat->mechanics_frozen ? " (mechanics frozen)" : "");
+    }
     if (final_line) std::fprintf(stderr, "\n");
     last_ = now;
   }

@@ -293,6 +293,7 @@ class Resolver {
     c.gravity_m_per_s2 = to_vector(scene_.gravity_m_per_s2());
     convert_time(c);
     convert_heat(c);
+    if (c.heat) describe_heat(c, out.derivations);
     out.output.snapshot_interval_s =
         positive(scene_.output().snapshot_interval_s(), "output.snapshot_interval_s");
     out.output.series_interval_s =
@@ -636,6 +637,30 @@ class Resolver {
     rule.max_thermal_step_s = within(f.max_thermal_step_s(),
                                      "heat.frozen_mechanics.max_thermal_step_s",
                                      {0.0, 1.0, false, true});
+  }
+
+  static void describe_heat(const SimulationConfig& c, std::vector<std::string>& derivations) {
+    const HeatTransfer& h = *c.heat;
+    for (const Material& m : c.materials) {
+      // The engine's correction, written out here for the user: k_ph (E/E_ph)^(2/3).
+      const double ratio = m.youngs_modulus_pa / m.physical_youngs_modulus_pa;
+      derivations.push_back("heat: '" + m.name + "' conducts with k = k_ph (E/E_ph)^(2/3) = " +
+                            brief(m.thermal_conductivity_w_per_m_k) + " x " +
+                            brief(std::cbrt(ratio * ratio)) + " = " +
+                            brief(m.thermal_conductivity_w_per_m_k * std::cbrt(ratio * ratio)) +
+                            " W/(m K)");
+    }
+    std::string terms = h.conduction ? "conduction" : "";
+    if (h.radiation) {
+      terms += std::string(terms.empty() ? "" : ", ") + "radiation within " +
+               brief(h.radiation_cutoff_diameters) + " x D50 = " +
+               brief(h.radiation_cutoff_diameters * h.reference_diameter_m) + " m";
+    }
+    if (h.convection) terms += std::string(terms.empty() ? "" : ", ") + "convection";
+    if (h.latent_heat) terms += std::string(terms.empty() ? "" : ", ") + "latent heat";
+    derivations.push_back("heat: " + (terms.empty() ? std::string("no heat flows") : terms) +
+                          "; an update every " + std::to_string(h.interval_steps) + " step(s)" +
+                          (h.frozen_mechanics ? "; mechanics freeze at rest" : ""));
   }
 
   static void describe_time_step(const SimulationConfig& c, std::vector<std::string>& derivations) {
