@@ -1,10 +1,11 @@
 // The settling yardstick (issue 2): sphere-steps per second over the whole run and over its last
 // 20,000 steps once the bed has settled, and where a settled step's time goes, stage by stage.
 //
-//   bench_settle [--threads N] [--steps N] [SCENE.json ...]
+//   bench_settle [--threads N] [--steps N] [--set path=value]... [SCENE.json ...]
 //     --threads N   threads for the passes (default 1; 0: all cores)
 //     --steps N     stop after N steps instead of at the scene's end time (the last 20,000 of
 //                   them, or all when fewer, count as settled)
+//     --set         a scene field for every scene, as `powderdem run --set` (e.g. heat={})
 //   default scenes: scenes/bench-settle-5k.json and bench-settle-20k.json
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include "powderdem/parallel.hpp"
 #include "powderdem/scene/scene.hpp"
 #include "powderdem/simulation.hpp"
+#include "scene_with_settings.hpp"
 
 namespace {
 
@@ -27,12 +29,14 @@ constexpr std::int64_t kSettledSteps = 20'000;
 struct Options {
   int threads = 1;
   std::int64_t steps = 0;  // 0: to the scene's end time
+  std::vector<std::string> assignments;  // path=value
   std::vector<std::string> scenes;
 };
 
 void measure(const std::string& path, const Options& options) {
   using namespace powderdem;
-  const scene::ResolvedScene resolved = scene::resolve_scene(scene::load_scene_file(path));
+  const scene::ResolvedScene resolved =
+      scene::resolve_scene(bench::load_scene_with(path, options.assignments));
   const auto build_start = Clock::now();
   Simulation sim(resolved.config);
   sim.set_threads(options.threads);
@@ -102,6 +106,8 @@ Options parse(int argc, char** argv) {
       } else {
         options.steps = value;
       }
+    } else if (arg == "--set" && k + 1 < argc) {
+      options.assignments.push_back(argv[++k]);
     } else {
       options.scenes.push_back(arg);
     }
