@@ -44,6 +44,7 @@ class TemperatureMonitor(threading.Thread):
         self.subscription = powderdem.subscribe(connection_file, RUN_ID, topics=("temperature",))
         self.timeout_error = powderdem.TimeoutError
         self.samples: list[tuple[float, float]] = []  # (simulated time s, mean temperature K)
+        self.spread_end_s = float("inf")  # when the blade stopped, once seen
         self.dropped = 0
         self.stopping = threading.Event()
 
@@ -67,8 +68,9 @@ class TemperatureMonitor(threading.Thread):
 
 
 def write_figure(run_file: Path, monitor: TemperatureMonitor, figure: Path) -> None:
-    """Side views of the bed before and after spreading, coloured by speed, and the time series
-    of kinetic energy and the streamed mean temperature."""
+    """Side views of the bed: before and during spreading coloured by speed, at the end coloured by
+    temperature; the time series of kinetic energy and of the powder's temperature (mean, and the
+    coldest and hottest body, from the run file; the mean of the streamed field beside it)."""
     import h5py
     import matplotlib
 
@@ -78,35 +80,49 @@ def write_figure(run_file: Path, monitor: TemperatureMonitor, figure: Path) -> N
 
     with h5py.File(run_file, "r") as f:
         names = sorted(f["snapshots"].keys())
-        chosen = [names[0], names[len(names) // 2], names[-1]]
+        spreading = [n for n in names if float(f["snapshots"][n].attrs["time"]) <= monitor.spread_end_s]
+        chosen = [names[0], spreading[len(spreading) // 2] if spreading else names[len(names) // 2],
+                  names[-1]]
         views = []
         for name in chosen:
             g = f["snapshots"][name]
-            views.append((float(g.attrs["time"]), g["position"][:], g["velocity"][:]))
-        series_time = f["series"]["time"][:]
-        kinetic = f["series"]["kinetic_energy"][:]
+            views.append((float(g.attrs["time"]), g["position"][:], g["velocity"][:],
+                          g["temperature"][:]))
+        series = {key: f["series"][key][:] for key in f["series"].keys()}
 
     fig, axes = plt.subplots(len(views) + 1, 1, figsize=(10, 2.2 * (len(views) + 1)))
-    x_max_mm = max(x[:, 0].max() for _, x, _ in views) * 1e3
-    z_max_mm = max(x[:, 2].max() for _, x, _ in views) * 1e3
-    for ax, (t, x, v) in zip(axes, views):
-        speed = np.linalg.norm(v, axis=1) * 1e3
-        dots = ax.scatter(x[:, 0] * 1e3, x[:, 2] * 1e3, c=speed, s=2, cmap="viridis", vmin=0, vmax=60)
+    x_max_mm = max(x[:, 0].max() for _, x, _, _ in views) * 1e3
+    z_max_mm = max(x[:, 2].max() for _, x, _, _ in views) * 1e3
+    for k, (ax, (t, x, v, temperature)) in enumerate(zip(axes, views)):
+        if k + 1 < len(views):
+            dots = ax.scatter(x[:, 0] * 1e3, x[:, 2] * 1e3, c=np.linalg.norm(v, axis=1) * 1e3, s=2,
+                              cmap="viridis", vmin=0, vmax=60)
+            label = "speed [mm/s]"
+        else:
+            dots = ax.scatter(x[:, 0] * 1e3, x[:, 2] * 1e3, c=temperature, s=2, cmap="inferno")
+            label = "T [K]"
         ax.set_title(f"t = {t * 1e3:.1f} ms", fontsize=9)
         ax.set_ylabel("z [mm]")
         ax.set_xlim(0.0, x_max_mm)
         ax.set_ylim(0.0, z_max_mm)
-        fig.colorbar(dots, ax=ax, label="speed [mm/s]", pad=0.01)
+        fig.colorbar(dots, ax=ax, label=label, pad=0.01)
     axes[-2].set_xlabel("x [mm]")
     ax = axes[-1]
-    ax.semilogy(series_time * 1e3, np.maximum(kinetic, 1e-30), label="kinetic energy [J]")
+    time_ms = series["time"] * 1e3
+    ax.semilogy(time_ms, np.maximum(series["kinetic_energy"], 1e-30), label="kinetic energy")
     ax.set_xlabel("t [ms]")
     ax.set_ylabel("kinetic energy [J]")
+    twin = ax.twinx()
+    twin.plot(time_ms, series["mean_temperature"], color="tab:red", label="mean T")
+    if "min_temperature" in series and "max_temperature" in series:
+        twin.fill_between(time_ms, series["min_temperature"], series["max_temperature"],
+                          color="tab:red", alpha=0.15, label="coldest to hottest body")
     if monitor.samples:
-        twin = ax.twinx()
         t, temperature = zip(*monitor.samples)
-        twin.plot(np.array(t) * 1e3, temperature, color="tab:red", label="mean temperature (stream)")
-        twin.set_ylabel("mean T [K]", color="tab:red")
+        twin.plot(np.array(t) * 1e3, temperature, color="tab:orange", linestyle=":",
+                  label="mean T (stream)")
+    twin.set_ylabel("T [K]", color="tab:red")
+    twin.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     fig.savefig(figure, dpi=120)
     plt.close(fig)
@@ -152,6 +168,8 @@ def main() -> int:
                       f" {run.steps_per_second:7.0f} steps/s  bodies {d.body_count:5d}"
                       f"  contacts {d.contact_count:6d}  mean T {monitor.latest()}"
                       f"  ({time.monotonic() - started:4.0f} s)", flush=True)
+                if run.phase == "relax":
+                    monitor.spread_end_s = min(monitor.spread_end_s, run.time_s)
                 if run.state not in ("STEPPING", "CREATING"):
                     break
             if run.state == "FAILED":

@@ -67,6 +67,11 @@ Record record_of(const Simulation& sim) {
     r["wall_load." + load.name] = hex_float(load.force_n.x()) + " " + hex_float(load.force_n.y()) +
                                   " " + hex_float(load.force_n.z());
   }
+  if (d.heat) {
+    r["heat.heat_content_j"] = hex_float(d.heat->heat_content_j);
+    r["heat.heat_from_walls_j"] = hex_float(d.heat->heat_from_walls_j);
+    r["heat.updates"] = std::to_string(d.heat->updates);
+  }
   return r;
 }
 
@@ -88,13 +93,17 @@ void write_record(const std::string& path, const std::string& what, const Record
   for (const auto& [key, value] : r) out << key << ' ' << value << '\n';
 }
 
-void check_scene(const std::string& scene_name, const std::string& what, auto&& run) {
-  const auto resolved =
-      scene::resolve_scene(scene::load_scene_file(scene::find_bundled_scene(scene_name)));
+// `record`: the record's name; `heat`: whether the scene keeps its heat transfer (the records of
+// the reshaping predate heat transfer and hold the mechanics alone).
+void check_scene(const std::string& scene_name, const std::string& record, bool heat,
+                 const std::string& what, auto&& run) {
+  v1::Scene description = scene::load_scene_file(scene::find_bundled_scene(scene_name));
+  if (!heat) description.clear_heat();
+  const auto resolved = scene::resolve_scene(description);
   Simulation sim(resolved.config);
   run(sim);
   const Record actual = record_of(sim);
-  const std::string path = std::string(POWDERDEM_REFERENCE_DIR) + "/" + scene_name + ".txt";
+  const std::string path = std::string(POWDERDEM_REFERENCE_DIR) + "/" + record + ".txt";
   if (std::getenv("POWDERDEM_REGENERATE") != nullptr) {
     write_record(path, what, actual);
     GTEST_SKIP() << "wrote " << path;
@@ -111,15 +120,25 @@ void check_scene(const std::string& scene_name, const std::string& what, auto&& 
 }
 
 TEST(Regression, BenchSettle5kAfter20000Steps) {
-  check_scene("bench-settle-5k", "bench-settle-5k after 20,000 steps",
+  check_scene("bench-settle-5k", "bench-settle-5k", false, "bench-settle-5k after 20,000 steps",
               [](Simulation& sim) { sim.step(20'000); });
 }
 
 TEST(Regression, SpreadSpheresFirst10ms) {
-  check_scene("spread-spheres", "spread-spheres after its first 10 ms", [](Simulation& sim) {
-    const auto steps = static_cast<std::int64_t>(std::llround(0.010 / sim.dt_s()));
-    sim.step(steps);
-  });
+  check_scene("spread-spheres", "spread-spheres", false,
+              "spread-spheres (heat off) after its first 10 ms", [](Simulation& sim) {
+                sim.step(static_cast<std::int64_t>(std::llround(0.010 / sim.dt_s())));
+              });
+}
+
+// Heat transfer's own record (temperatures, heat books in the diagnostics it digests), taken when
+// heat transfer landed (issue 8).
+TEST(Regression, SpreadSpheresWithHeatFirst5ms) {
+  check_scene("spread-spheres", "spread-spheres-heat", true,
+              "spread-spheres with heat transfer after its first 5 ms", [](Simulation& sim) {
+                ASSERT_TRUE(sim.config().heat);
+                sim.step(static_cast<std::int64_t>(std::llround(0.005 / sim.dt_s())));
+              });
 }
 
 }  // namespace
