@@ -1,10 +1,12 @@
-# powderdem_io: HDF5 run files (snapshots, series, events) with an XDMF sidecar, checkpoints, and
-# the output cadence. Takes the scene as JSON text, so it needs neither protobuf nor ZeroMQ.
+# powderdem_io: HDF5 run files (snapshots, series, events) with an XDMF sidecar, checkpoints, the
+# output cadence and the binned temperature field. Takes the scene as JSON text, so it needs
+# neither protobuf nor ZeroMQ.
 add_library(powderdem_io
   src/checkpoint.cpp
   src/hdf5.cpp
   src/output_schedule.cpp
   src/run_file.cpp
+  src/temperature_field.cpp
   src/xdmf.cpp
 )
 target_include_directories(powderdem_io

@@ -29,7 +29,7 @@ Reply step(RunSession& session, const RequestContext& context, const v1::StepReq
 Reply query(RunSession& session, const v1::QueryRequest& request) {
   const Simulation& sim = session.simulation();
   if (request.has_particles()) check_selection(request.particles(), session.particle_limit());
-  std::optional<v1::TemperatureGridSpec> grid;
+  std::optional<io::TemperatureGrid> grid;
   if (request.has_temperature_grid()) {
     grid = resolve_grid(request.temperature_grid(), sim.config().domain, "query.temperature_grid");
   }
@@ -42,9 +42,9 @@ Reply query(RunSession& session, const v1::QueryRequest& request) {
                                                 session.particle_limit());
   }
   if (grid) {
-    const BinnedTemperature binned = bin_temperature(sim.bodies(), *grid);
+    const io::BinnedTemperature binned = io::bin_temperature(sim.bodies(), *grid);
     v1::TemperatureField& field = *out.mutable_temperature();
-    *field.mutable_grid() = *grid;
+    *field.mutable_grid() = to_proto(*grid);
     field.mutable_mean_temperature_k()->Add(binned.mean_temperature_k.begin(),
                                             binned.mean_temperature_k.end());
     field.mutable_count()->Add(binned.count.begin(), binned.count.end());

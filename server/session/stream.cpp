@@ -44,7 +44,7 @@ v1::StreamSettings resolve_stream_settings(const v1::StreamSettings& settings,
   out.set_diagnostics_interval_s(
       require_non_negative(settings.diagnostics_interval_s(), field + ".diagnostics_interval_s"));
   *out.mutable_temperature_grid() =
-      resolve_grid(settings.temperature_grid(), domain, field + ".temperature_grid");
+      to_proto(resolve_grid(settings.temperature_grid(), domain, field + ".temperature_grid"));
   return out;
 }
 
@@ -98,7 +98,7 @@ StreamMessage StreamFrames::finish(Topic topic, const v1::FrameHeader& h,
 }
 
 StreamMessage StreamFrames::temperature(const Simulation& sim, const v1::TemperatureGridSpec& grid,
-                                        const BinnedTemperature& field) {
+                                        const io::BinnedTemperature& field) {
   v1::FrameHeader h = header(Topic::kTemperature, sim.time_s(), sim.step_index());
   *h.mutable_temperature_grid() = grid;
   describe_array(h, "mean_temperature_k", "<f4", grid.nz(), grid.nx());
