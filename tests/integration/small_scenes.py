@@ -82,6 +82,17 @@ def blade(
     return scene
 
 
+def heated(*, end_time_s: float = 0.05) -> dict[str, Any]:
+    """32 spheres settling onto a substrate 50 K warmer than they are, with heat transfer (every
+    setting its default). Four sites in y keep the radiation reach (1.75 D50) within half the
+    periodic length, as the scene rules require."""
+    scene = settle((4, 4, 2), end_time_s=end_time_s)
+    scene["name"] = "test-heated"
+    scene["heat"] = {}
+    scene["substrate"]["temperature_k"] = 443.0
+    return scene
+
+
 def with_changes(scene: dict[str, Any], **changes: Any) -> dict[str, Any]:
     """A deep copy of ``scene`` with top-level fields replaced."""
     copied = copy.deepcopy(scene)

@@ -82,7 +82,36 @@ class PowderdemCliTest(unittest.TestCase):
             self.assertEqual(last["position"].attrs["unit"], "m")
             self.assertEqual(json.loads(f.attrs["scene"])["end_time_s"], 5e-4)
             self.assertGreater(len(f["series"]["time"]), 5)
+            self.assertEqual(f["series"]["max_temperature"].attrs["unit"], "K")
+            # No heat transfer: no heat books and no temperature field.
+            self.assertNotIn("heat_content", f["series"])
+            self.assertNotIn("substrate_heat_in", f["series"])
+            self.assertNotIn("temperature_field", last)
         self.assertTrue(out.with_suffix(".xdmf").exists())
+
+    def test_a_run_with_heat_transfer_records_its_heat(self) -> None:
+        scene = small_scenes.heated(end_time_s=1.0)
+        out = self.dir / "heat.h5"
+        self.powderdem("run", self.scene_file(scene), "--out", str(out),
+                       "--set", "end_time_s=2e-4", "--set", "output.snapshot_interval_s=1e-4")
+        with h5py.File(out, "r") as f:
+            series = f["series"]
+            units = {"heat_content": "J", "heat_from_walls": "J", "heat_from_ambient": "J",
+                     "heat_removed": "J", "heat_balance_error": "J", "mechanics_frozen": "1",
+                     "thermal_substeps": "1", "substrate_heat_in": "J", "substrate_heat_flow": "W"}
+            for column, unit in units.items():
+                self.assertEqual(series[column].attrs["unit"], unit, column)
+                self.assertEqual(series[column].shape, series["time"].shape, column)
+            self.assertEqual(series["heat_from_walls"][-1], series["substrate_heat_in"][-1])
+            content = series["heat_content"][:]
+            self.assertLess(abs(series["heat_balance_error"][-1]), 1e-9 * content[-1])
+            for name, snapshot in f["snapshots"].items():
+                field = snapshot["temperature_field"]
+                self.assertEqual(field["mean_temperature"].shape, (16, 64), name)
+                self.assertEqual(field["mean_temperature"].attrs["unit"], "K")
+                self.assertEqual(int(field["count"][:].sum()), 32, name)
+                self.assertEqual(field["x_edges"].shape, (65,))
+                self.assertEqual(field["z_edges"][-1], scene["domain"]["box"]["upper_m"]["z"])
 
     def test_a_restart_continues_bit_for_bit(self) -> None:
         scene = self.scene_file(small_scenes.settle(end_time_s=1.0))

@@ -4,9 +4,12 @@
 #include <array>
 #include <cstdio>
 #include <numeric>
+#include <span>
+#include <stdexcept>
 #include <variant>
 
 #include "hdf5.hpp"
+#include "powderdem/io/temperature_field.hpp"
 #include "xdmf.hpp"
 
 namespace powderdem::io {
@@ -17,22 +20,53 @@ using hdf5::Handle;
 
 constexpr std::int64_t kFormatVersion = 1;
 
+// One column of /series: its name (after the prefix of its table, "<wall>" for the walls'), its
+// unit and how a row's value is read from the `Source` of the row.
+template <class Source>
 struct SeriesColumn {
   const char* name;
   const char* unit;
-  std::variant<double Diagnostics::*, std::int64_t Diagnostics::*> field;
+  std::variant<double (*)(const Source&), std::int64_t (*)(const Source&)> value;
 };
-const std::array<SeriesColumn, 10> kSeriesColumns{{
-    {"time", "s", &Diagnostics::time_s},
-    {"step", "1", &Diagnostics::step},
-    {"kinetic_energy", "J", &Diagnostics::kinetic_energy_j},
-    {"contact_count", "1", &Diagnostics::contact_count},
-    {"max_overlap_ratio", "1", &Diagnostics::max_overlap_ratio},
-    {"body_count", "1", &Diagnostics::body_count},
-    {"removed_past_end", "1", &Diagnostics::removed_past_end},
-    {"removed_outside", "1", &Diagnostics::removed_outside},
-    {"blade_front_x", "m", &Diagnostics::blade_front_x_m},
-    {"mean_temperature", "K", &Diagnostics::mean_temperature_k},
+
+const std::array<SeriesColumn<Diagnostics>, 12> kSeriesColumns{{
+    {"time", "s", [](const Diagnostics& d) { return d.time_s; }},
+    {"step", "1", [](const Diagnostics& d) { return d.step; }},
+    {"kinetic_energy", "J", [](const Diagnostics& d) { return d.kinetic_energy_j; }},
+    {"contact_count", "1", [](const Diagnostics& d) { return d.contact_count; }},
+    {"max_overlap_ratio", "1", [](const Diagnostics& d) { return d.max_overlap_ratio; }},
+    {"body_count", "1", [](const Diagnostics& d) { return d.body_count; }},
+    {"removed_past_end", "1", [](const Diagnostics& d) { return d.removed_past_end; }},
+    {"removed_outside", "1", [](const Diagnostics& d) { return d.removed_outside; }},
+    {"blade_front_x", "m", [](const Diagnostics& d) { return d.blade_front_x_m; }},
+    {"mean_temperature", "K", [](const Diagnostics& d) { return d.mean_temperature_k; }},
+    {"min_temperature", "K", [](const Diagnostics& d) { return d.min_temperature_k; }},
+    {"max_temperature", "K", [](const Diagnostics& d) { return d.max_temperature_k; }},
+}};
+
+// Only in runs with heat transfer. HeatDiagnostics::substrate_heat_flow_w has no column of its own:
+// it is the heat flow of the wall named "substrate", whose column (below) has its name.
+const std::array<SeriesColumn<HeatDiagnostics>, 7> kHeatSeriesColumns{{
+    {"heat_content", "J", [](const HeatDiagnostics& h) { return h.heat_content_j; }},
+    {"heat_from_walls", "J", [](const HeatDiagnostics& h) { return h.heat_from_walls_j; }},
+    {"heat_from_ambient", "J", [](const HeatDiagnostics& h) { return h.heat_from_ambient_j; }},
+    {"heat_removed", "J", [](const HeatDiagnostics& h) { return h.heat_removed_j; }},
+    {"heat_balance_error", "J", [](const HeatDiagnostics& h) { return h.balance_error_j(); }},
+    {"mechanics_frozen", "1",
+     [](const HeatDiagnostics& h) { return static_cast<std::int64_t>(h.mechanics_frozen); }},
+    {"thermal_substeps", "1", [](const HeatDiagnostics& h) { return h.substeps; }},
+}};
+
+const std::array<SeriesColumn<WallLoad>, 3> kWallForceColumns{{
+    {"_force_x", "N", [](const WallLoad& w) { return w.force_n.x(); }},
+    {"_force_y", "N", [](const WallLoad& w) { return w.force_n.y(); }},
+    {"_force_z", "N", [](const WallLoad& w) { return w.force_n.z(); }},
+}};
+
+// Beside the forces, in runs with heat transfer.
+const std::array<SeriesColumn<WallLoad>, 2> kWallHeatColumns{{
+    {"_heat_in", "J", [](const WallLoad& w) { return w.heat_in_j; }},
+    {"_heat_flow", "W", [](const WallLoad& w) { return w.heat_flow_w; }},
 }};
 
 template <class T>
@@ -43,22 +77,81 @@ constexpr Number number_of() {
 }
 
 template <class T>
+void write_with_unit(hid_t group, const std::string& name, std::initializer_list<hsize_t> dims,
+                     const T* data, std::string_view unit) {
+  const Handle dataset = hdf5::write_dataset(group, name, dims, data);
+  hdf5::write_string_attribute(dataset.get(), "unit", unit);
+}
+
+template <class T>
 void write_field(hid_t group, const SnapshotField& field, hsize_t bodies, const T* data) {
   if (number_of<T>() != field.number) {
     throw std::logic_error("snapshot field " + std::string(field.name) + " has the wrong type");
   }
   const std::string name(field.name);
-  const Handle dataset =
-      field.components == 1
-          ? hdf5::write_dataset(group, name, {bodies}, data)
-          : hdf5::write_dataset(group, name, {bodies, hsize_t(field.components)}, data);
-  hdf5::write_string_attribute(dataset.get(), "unit", field.unit);
+  if (field.components == 1) {
+    write_with_unit(group, name, {bodies}, data, field.unit);
+  } else {
+    write_with_unit(group, name, {bodies, hsize_t(field.components)}, data, field.unit);
+  }
 }
 
-Handle create_column(hid_t group, const char* name, hid_t file_type, std::string_view unit) {
+Handle create_column(hid_t group, const std::string& name, hid_t file_type, std::string_view unit) {
   Handle dataset = hdf5::create_extendible(group, name, file_type);
   hdf5::write_string_attribute(dataset.get(), "unit", unit);
   return dataset;
+}
+
+// The open datasets of some tables' columns, which take their rows from one `Source`.
+template <class Source>
+class SeriesColumns {
+ public:
+  void add(hid_t group, const std::string& prefix, std::span<const SeriesColumn<Source>> table) {
+    for (const SeriesColumn<Source>& column : table) {
+      const hid_t type = std::visit(
+          []<class T>(T (*)(const Source&)) { return hdf5::file_type<T>(); }, column.value);
+      columns_.emplace_back(&column, create_column(group, prefix + column.name, type, column.unit));
+    }
+  }
+
+  void append(const Source& source) const {
+    for (const auto& [column, dataset] : columns_) {
+      std::visit(
+          [&]<class T>(T (*value)(const Source&)) {
+            const T row = value(source);
+            hdf5::append_row(dataset.get(), hdf5::memory_type<T>(), &row);
+          },
+          column->value);
+    }
+  }
+
+ private:
+  std::vector<std::pair<const SeriesColumn<Source>*, Handle>> columns_;
+};
+
+// `bins` equal parts of [min, max]: bins + 1 edges, the last exactly max.
+std::vector<double> bin_edges_m(double min, double max, int bins) {
+  std::vector<double> edges(static_cast<std::size_t>(bins) + 1);
+  for (int k = 0; k < bins; ++k) edges[k] = min + (max - min) * k / bins;
+  edges.back() = max;
+  return edges;
+}
+
+// The binned x-z temperature field on the default grid over the domain, in
+// /snapshots/<n>/temperature_field: [nz, nx] arrays, laid out as the server's Query and stream
+// send theirs, and the bin edges, so a reader needs nothing else to plot it.
+void write_temperature_field(hid_t snapshot, const Simulation& sim) {
+  const TemperatureGrid grid = domain_temperature_grid(sim.config().domain);
+  const BinnedTemperature field = bin_temperature(sim.bodies(), grid);
+  const Handle group = hdf5::create_group(snapshot, "temperature_field");
+  const auto nx = static_cast<hsize_t>(grid.nx);
+  const auto nz = static_cast<hsize_t>(grid.nz);
+  write_with_unit(group.get(), "mean_temperature", {nz, nx}, field.mean_temperature_k.data(), "K");
+  write_with_unit(group.get(), "count", {nz, nx}, field.count.data(), "1");
+  write_with_unit(group.get(), "x_edges", {nx + 1},
+                  bin_edges_m(grid.x_min_m, grid.x_max_m, grid.nx).data(), "m");
+  write_with_unit(group.get(), "z_edges", {nz + 1},
+                  bin_edges_m(grid.z_min_m, grid.z_max_m, grid.nz).data(), "m");
 }
 
 }  // namespace
@@ -69,10 +162,15 @@ struct RunFile::Impl {
   Handle file;
   Handle snapshots;
   Handle series_group;
-  std::array<Handle, kSeriesColumns.size()> series;
-  // <wall>_force_x, _y, _z: the load on each wall, created with the first row (the walls are
-  // those of the run, fixed while it lasts).
-  std::vector<std::array<Handle, 3>> wall_force;
+  SeriesColumns<Diagnostics> series;
+  // Whether the run has heat transfer, and so the heat columns, is decided at the first row: a
+  // run cannot switch it on or off, and every column must have a value in every row.
+  std::int64_t rows = 0;
+  bool heat_columns = false;
+  SeriesColumns<HeatDiagnostics> heat_series;
+  // <wall>_force_x, ... for each wall, created with the first row (the walls are those of the
+  // run, fixed while it lasts).
+  std::vector<SeriesColumns<WallLoad>> wall_series;
   Handle string_type;
   Handle event_time;
   Handle event_kind;
@@ -90,12 +188,7 @@ struct RunFile::Impl {
     hdf5::create_group(file.get(), "xdmf");
 
     series_group = hdf5::create_group(file.get(), "series");
-    for (std::size_t c = 0; c < kSeriesColumns.size(); ++c) {
-      const SeriesColumn& column = kSeriesColumns[c];
-      const hid_t type =
-          std::visit([]<class T>(T Diagnostics::*) { return hdf5::file_type<T>(); }, column.field);
-      series[c] = create_column(series_group.get(), column.name, type, column.unit);
-    }
+    series.add(series_group.get(), "", kSeriesColumns);
 
     string_type = hdf5::string_type();
     const Handle events = hdf5::create_group(file.get(), "events");
@@ -129,6 +222,7 @@ struct RunFile::Impl {
     write_field(group.get(), snapshot_field::id, count, bodies.id.data());
     write_field(group.get(), snapshot_field::orientation, count, bodies.orientation.data());
     write_field(group.get(), snapshot_field::shape, count, bodies.shape.data());
+    if (sim.config().heat) write_temperature_field(group.get(), sim);
     const auto sphere_count = clumps ? static_cast<hsize_t>(spheres.size()) : hsize_t{0};
     if (clumps) {
       const Handle sphere_group = hdf5::create_group(group.get(), "spheres");
@@ -159,27 +253,22 @@ struct RunFile::Impl {
   }
 
   void append_series(const Diagnostics& d) {
-    for (std::size_t c = 0; c < kSeriesColumns.size(); ++c) {
-      std::visit(
-          [&]<class T>(T Diagnostics::*member) {
-            hdf5::append_row(series[c].get(), hdf5::memory_type<T>(), &(d.*member));
-          },
-          kSeriesColumns[c].field);
+    if (rows == 0 && d.heat) {
+      heat_columns = true;
+      heat_series.add(series_group.get(), "", kHeatSeriesColumns);
     }
-    for (std::size_t w = wall_force.size(); w < d.wall_loads.size(); ++w) {
-      std::array<Handle, 3>& columns = wall_force.emplace_back();
-      for (int axis = 0; axis < 3; ++axis) {
-        const std::string name = d.wall_loads[w].name + "_force_" + "xyz"[axis];
-        columns[axis] =
-            create_column(series_group.get(), name.c_str(), hdf5::file_type<double>(), "N");
-      }
+    if (heat_columns && !d.heat) {
+      throw std::logic_error("a series row without heat diagnostics in a run with heat transfer");
     }
-    for (std::size_t w = 0; w < d.wall_loads.size(); ++w) {
-      for (int axis = 0; axis < 3; ++axis) {
-        hdf5::append_row(wall_force[w][axis].get(), hdf5::memory_type<double>(),
-                         &d.wall_loads[w].force_n[axis]);
-      }
+    for (std::size_t w = wall_series.size(); w < d.wall_loads.size(); ++w) {
+      SeriesColumns<WallLoad>& columns = wall_series.emplace_back();
+      columns.add(series_group.get(), d.wall_loads[w].name, kWallForceColumns);
+      if (heat_columns) columns.add(series_group.get(), d.wall_loads[w].name, kWallHeatColumns);
     }
+    series.append(d);
+    if (heat_columns) heat_series.append(*d.heat);
+    for (std::size_t w = 0; w < d.wall_loads.size(); ++w) wall_series[w].append(d.wall_loads[w]);
+    ++rows;
     flush();
   }
 

@@ -6,9 +6,13 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <functional>
+#include <numeric>
 #include <sstream>
+#include <tuple>
 
 #include "io_test_support.hpp"
+#include "powderdem/io/temperature_field.hpp"
 
 namespace powderdem::io {
 namespace {
@@ -159,7 +163,9 @@ TEST(RunFile, WritesSnapshotsSeriesAndEventsThatReadBack) {
                                                          {"removed_past_end", "1"},
                                                          {"removed_outside", "1"},
                                                          {"blade_front_x", "m"},
-                                                         {"mean_temperature", "K"}};
+                                                         {"mean_temperature", "K"},
+                                                         {"min_temperature", "K"},
+                                                         {"max_temperature", "K"}};
   for (const auto& [column, unit] : columns) {
     const std::string dataset = std::string("/series/") + column;
     EXPECT_EQ(shape(file.get(), dataset), std::vector<hsize_t>{3}) << column;
@@ -183,6 +189,15 @@ TEST(RunFile, WritesSnapshotsSeriesAndEventsThatReadBack) {
     ASSERT_EQ(load.size(), 3u);
     for (int k = 0; k < 3; ++k) EXPECT_EQ(load[k], rows[k].wall_loads[0].force_n[axis]);
   }
+  EXPECT_EQ(read<double>(file.get(), "/series/max_temperature"),
+            (std::vector<double>{rows[0].max_temperature_k, rows[1].max_temperature_k,
+                                 rows[2].max_temperature_k}));
+  // Without heat transfer: no heat columns and no temperature field.
+  for (const char* column : {"heat_content", "heat_balance_error", "mechanics_frozen",
+                             "thermal_substeps", "substrate_heat_in", "substrate_heat_flow"}) {
+    EXPECT_FALSE(exists(file.get(), std::string("/series/") + column)) << column;
+  }
+  EXPECT_FALSE(exists(file.get(), "/snapshots/000000/temperature_field"));
 
   EXPECT_EQ(read<double>(file.get(), "/events/time"), std::vector<double>{sim.time_s()});
   EXPECT_EQ(testing::read_strings(file.get(), "/events/kind"),
@@ -208,6 +223,91 @@ TEST(RunFile, WritesSnapshotsSeriesAndEventsThatReadBack) {
     ASSERT_NE(colon, std::string::npos) << reference;
     EXPECT_EQ(reference.substr(0, colon), "run.h5");
     EXPECT_TRUE(exists(file.get(), reference.substr(colon + 1))) << reference;
+  }
+}
+
+// With heat transfer the series gain the heat books and each wall's heat, and every snapshot the
+// binned x-z temperature field on the default grid over the domain.
+TEST(RunFile, HeatTransferAddsHeatColumnsAndATemperatureField) {
+  testing::ScratchDir dir;
+  SimulationConfig config = testing::resting_spheres();
+  config.heat = HeatTransfer{};
+  config.planes.front().temperature_k = 443.0;  // warmer than the spheres: heat flows in
+  Simulation sim(config);
+  std::vector<Diagnostics> rows;
+  std::vector<BinnedTemperature> fields;
+  {
+    RunFile run(dir / "run.h5", "{}");
+    for (int k = 0; k < 2; ++k) {
+      sim.step(40);
+      run.write_snapshot(sim);
+      run.append_series(sim.diagnostics());
+      rows.push_back(sim.diagnostics());
+      fields.push_back(bin_temperature(sim.bodies(), domain_temperature_grid(config.domain)));
+    }
+  }
+  ASSERT_TRUE(rows[1].heat);
+  EXPECT_GT(rows[1].wall_loads[0].heat_in_j, 0.0);
+  // The substrate's heat flow is its wall column, substrate_heat_flow.
+  EXPECT_EQ(rows[1].heat->substrate_heat_flow_w, rows[1].wall_loads[0].heat_flow_w);
+
+  const testing::H5Object file = testing::open_read_only(dir / "run.h5");
+  const std::tuple<const char*, const char*, std::function<double(const Diagnostics&)>> columns[] =
+      {
+          {"heat_content", "J", [](const Diagnostics& d) { return d.heat->heat_content_j; }},
+          {"heat_from_walls", "J", [](const Diagnostics& d) { return d.heat->heat_from_walls_j; }},
+          {"heat_from_ambient", "J",
+           [](const Diagnostics& d) { return d.heat->heat_from_ambient_j; }},
+          {"heat_removed", "J", [](const Diagnostics& d) { return d.heat->heat_removed_j; }},
+          {"heat_balance_error", "J",
+           [](const Diagnostics& d) { return d.heat->balance_error_j(); }},
+          {"substrate_heat_in", "J",
+           [](const Diagnostics& d) { return d.wall_loads[0].heat_in_j; }},
+          {"substrate_heat_flow", "W",
+           [](const Diagnostics& d) { return d.wall_loads[0].heat_flow_w; }},
+      };
+  for (const auto& [column, unit, value] : columns) {
+    const std::string dataset = std::string("/series/") + column;
+    EXPECT_EQ(string_attribute(file.get(), dataset, "unit"), unit) << column;
+    EXPECT_EQ(read<double>(file.get(), dataset),
+              (std::vector<double>{value(rows[0]), value(rows[1])}))
+        << column;
+  }
+  for (const char* column : {"mechanics_frozen", "thermal_substeps"}) {
+    const std::string dataset = std::string("/series/") + column;
+    EXPECT_EQ(string_attribute(file.get(), dataset, "unit"), "1") << column;
+    EXPECT_EQ(shape(file.get(), dataset), std::vector<hsize_t>{2}) << column;
+  }
+  EXPECT_EQ(read<std::int64_t>(file.get(), "/series/mechanics_frozen"),
+            (std::vector<std::int64_t>{0, 0}));
+  EXPECT_EQ(read<std::int64_t>(file.get(), "/series/thermal_substeps"),
+            (std::vector<std::int64_t>{rows[0].heat->substeps, rows[1].heat->substeps}));
+  EXPECT_EQ(string_attribute(file.get(), "/series/substrate_force_z", "unit"), "N");
+
+  for (int k = 0; k < 2; ++k) {
+    const std::string group = "/snapshots/00000" + std::to_string(k) + "/temperature_field";
+    SCOPED_TRACE(group);
+    EXPECT_EQ(shape(file.get(), group + "/mean_temperature"), (std::vector<hsize_t>{16, 64}));
+    EXPECT_EQ(shape(file.get(), group + "/count"), (std::vector<hsize_t>{16, 64}));
+    const auto mean = read<double>(file.get(), group + "/mean_temperature");
+    EXPECT_TRUE(same_bits(mean, fields[k].mean_temperature_k.data(), 16 * 64));
+    const auto count = read<std::int64_t>(file.get(), group + "/count");
+    EXPECT_EQ(count, fields[k].count);
+    EXPECT_EQ(std::accumulate(count.begin(), count.end(), std::int64_t{0}), rows[k].body_count);
+    const auto x_edges = read<double>(file.get(), group + "/x_edges");
+    const auto z_edges = read<double>(file.get(), group + "/z_edges");
+    ASSERT_EQ(x_edges.size(), 65u);
+    ASSERT_EQ(z_edges.size(), 17u);
+    EXPECT_EQ(x_edges.front(), config.domain.lower_m.x());
+    EXPECT_EQ(x_edges.back(), config.domain.upper_m.x());
+    EXPECT_DOUBLE_EQ(x_edges[1] - x_edges[0], 300e-6 / 64);
+    EXPECT_EQ(z_edges.front(), config.domain.lower_m.z());
+    EXPECT_EQ(z_edges.back(), config.domain.upper_m.z());
+    const std::pair<const char*, const char*> units[] = {
+        {"mean_temperature", "K"}, {"count", "1"}, {"x_edges", "m"}, {"z_edges", "m"}};
+    for (const auto& [dataset, unit] : units) {
+      EXPECT_EQ(string_attribute(file.get(), group + "/" + dataset, "unit"), unit) << dataset;
+    }
   }
 }
 
