@@ -15,6 +15,8 @@ v1::Diagnostics to_proto(const Diagnostics& d) {
   out.set_max_overlap_ratio(d.max_overlap_ratio);
   out.set_max_speed_m_per_s(d.max_speed_m_per_s);
   out.set_mean_temperature_k(d.mean_temperature_k);
+  out.set_min_temperature_k(d.min_temperature_k);
+  out.set_max_temperature_k(d.max_temperature_k);
   out.set_blade_front_x_m(d.blade_front_x_m);
   out.set_removed_past_end(d.removed_past_end);
   out.set_removed_outside(d.removed_outside);
@@ -25,6 +27,25 @@ v1::Diagnostics to_proto(const Diagnostics& d) {
     wall.mutable_force_n()->set_x(load.force_n.x());
     wall.mutable_force_n()->set_y(load.force_n.y());
     wall.mutable_force_n()->set_z(load.force_n.z());
+    wall.set_heat_flow_w(load.heat_flow_w);
+    wall.set_heat_in_j(load.heat_in_j);
+  }
+  if (d.heat) {
+    const HeatDiagnostics& h = *d.heat;
+    v1::HeatDiagnostics& heat = *out.mutable_heat();
+    heat.set_heat_content_j(h.heat_content_j);
+    heat.set_initial_heat_content_j(h.initial_heat_content_j);
+    heat.set_heat_from_walls_j(h.heat_from_walls_j);
+    heat.set_heat_from_ambient_j(h.heat_from_ambient_j);
+    heat.set_heat_removed_j(h.heat_removed_j);
+    heat.set_balance_error_j(h.balance_error_j());
+    heat.set_substrate_heat_flow_w(h.substrate_heat_flow_w);
+    heat.set_max_rate_per_s(h.max_rate_per_s);
+    heat.set_updates(h.updates);
+    heat.set_substeps(h.substeps);
+    heat.set_mechanics_frozen(h.mechanics_frozen);
+    heat.set_frozen_steps(h.frozen_steps);
+    heat.set_freezes(h.freezes);
   }
   return out;
 }

@@ -65,6 +65,26 @@ class CreateAndStepTest(ServerTestCase):
         self.assertGreater(self.client.query(run.run_id).diagnostics.removed_outside, 0)
 
 
+class HeatDiagnosticsTest(ServerTestCase):
+    def test_heat_books_reach_the_client_only_with_heat_transfer(self):
+        run = self.client.create_run(small_scenes.heated())
+        self.client.step(run.run_id, 300)
+        d = self.client.query(run.run_id).diagnostics
+        self.assertLessEqual(d.min_temperature_k, d.mean_temperature_k)
+        self.assertLessEqual(d.mean_temperature_k, d.max_temperature_k)
+        self.assertIsNotNone(d.heat)
+        self.assertEqual(d.heat.updates, 300)  # one thermal update per step by default
+        self.assertGreater(d.heat.heat_content_j, 0.0)
+        self.assertEqual(d.heat.heat_from_walls_j, d.wall_heat_in_j["substrate"])
+        self.assertEqual(d.heat.substrate_heat_flow_w, d.wall_heat_flow_w["substrate"])
+        self.assertLess(abs(d.heat.balance_error_j), 1e-9 * d.heat.heat_content_j)
+
+        cold = self.client.create_run(small_scenes.settle((4, 4, 2)))
+        d = self.client.query(cold.run_id).diagnostics
+        self.assertIsNone(d.heat)
+        self.assertEqual(d.wall_heat_in_j, {"substrate": 0.0})
+
+
 class QueryDuringStepTest(ServerTestCase):
     def test_query_answered_promptly_while_stepping(self):
         run = self.client.create_run(small_scenes.settle())

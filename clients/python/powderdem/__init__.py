@@ -37,6 +37,7 @@ from powderdem.errors import (  # noqa: E402
 from powderdem.results import (  # noqa: E402
     CheckpointInfo,
     Diagnostics,
+    HeatDiagnostics,
     Parameters,
     ParticleSelection,
     Particles,
@@ -63,6 +64,7 @@ __all__ = [
     "Event",
     "FailedPrecondition",
     "Frame",
+    "HeatDiagnostics",
     "Internal",
     "InvalidArgument",
     "NotFound",

@@ -69,9 +69,33 @@ class RunInfo:
 
 
 @dataclass(frozen=True)
+class HeatDiagnostics(_FromMessage):
+    """The heat books of a run with heat transfer, in J unless named otherwise: ``heat_content_j -
+    initial_heat_content_j == heat_from_walls_j + heat_from_ambient_j - heat_removed_j +
+    balance_error_j``, the error being round-off."""
+
+    heat_content_j: float
+    initial_heat_content_j: float
+    heat_from_walls_j: float  # through the walls, the substrate and the blade
+    heat_from_ambient_j: float  # by convection
+    heat_removed_j: float  # carried off by bodies that left the domain
+    balance_error_j: float
+    substrate_heat_flow_w: float  # into the bodies, of the last thermal update
+    max_rate_per_s: float  # largest conductance / heat capacity of a body, last update
+    updates: int  # thermal updates so far
+    substeps: int  # extra parts of updates split for explicit stability
+    mechanics_frozen: bool
+    frozen_steps: int
+    freezes: int
+
+
+@dataclass(frozen=True)
 class Diagnostics:
     """Health and state figures of a run at one moment. ``wall_loads`` maps each wall's name
-    ("substrate", a wall's, "blade") to the force [N] the bodies exert on it, as an array (3,)."""
+    ("substrate", a wall's, "blade") to the force [N] the bodies exert on it, as an array (3,);
+    ``wall_heat_flow_w`` and ``wall_heat_in_j`` map it to the heat flowing into the bodies
+    through it, at the last thermal update [W] and in all since the start [J] (0 without heat
+    transfer). ``heat`` is set exactly when the run has heat transfer."""
 
     time_s: float
     step: int
@@ -82,19 +106,28 @@ class Diagnostics:
     max_overlap_ratio: float
     max_speed_m_per_s: float
     mean_temperature_k: float
+    min_temperature_k: float
+    max_temperature_k: float
     blade_front_x_m: float
     removed_past_end: int
     removed_outside: int
     neighbor_rebuilds: int
     wall_loads: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+    wall_heat_flow_w: dict[str, float] = dataclasses.field(default_factory=dict)
+    wall_heat_in_j: dict[str, float] = dataclasses.field(default_factory=dict)
+    heat: Optional[HeatDiagnostics] = None
 
     @classmethod
     def from_proto(cls, message: Any) -> "Diagnostics":
-        loads = {
-            load.name: np.array([load.force_n.x, load.force_n.y, load.force_n.z])
-            for load in message.wall_loads
-        }
-        return _copy_fields(cls, message, wall_loads=loads)
+        walls = message.wall_loads
+        return _copy_fields(
+            cls,
+            message,
+            wall_loads={w.name: np.array([w.force_n.x, w.force_n.y, w.force_n.z]) for w in walls},
+            wall_heat_flow_w={w.name: w.heat_flow_w for w in walls},
+            wall_heat_in_j={w.name: w.heat_in_j for w in walls},
+            heat=HeatDiagnostics.from_proto(message.heat) if message.HasField("heat") else None,
+        )
 
 
 @dataclass(frozen=True)

@@ -186,6 +186,39 @@ class ClientTest(unittest.TestCase):
             {"models.thermal_softening": True},
         )
 
+    def test_diagnostics_carry_the_temperatures_and_the_heat_books(self):
+        def answer(request):
+            reply = ok(request)
+            d = reply.query.diagnostics
+            d.mean_temperature_k, d.min_temperature_k, d.max_temperature_k = 400.0, 393.0, 410.0
+            substrate = d.wall_loads.add(name="substrate", heat_flow_w=2e-6, heat_in_j=3e-9)
+            substrate.force_n.z = -1e-7
+            d.wall_loads.add(name="blade", heat_flow_w=-1e-7, heat_in_j=-4e-10)
+            if request.query.run_id == "heated":
+                d.heat.heat_content_j = 1e-4
+                d.heat.initial_heat_content_j = 9e-5
+                d.heat.heat_from_walls_j = 1e-5
+                d.heat.balance_error_j = 1e-20
+                d.heat.substrate_heat_flow_w = 2e-6
+                d.heat.updates, d.heat.substeps = 120, 3
+                d.heat.mechanics_frozen, d.heat.frozen_steps, d.heat.freezes = True, 1000, 1
+            return [reply]
+
+        _, client = self.serve(answer)
+        d = client.query("heated").diagnostics
+        self.assertEqual((d.min_temperature_k, d.max_temperature_k), (393.0, 410.0))
+        self.assertEqual(d.wall_loads["substrate"].tolist(), [0.0, 0.0, -1e-7])
+        self.assertEqual(d.wall_heat_flow_w, {"substrate": 2e-6, "blade": -1e-7})
+        self.assertEqual(d.wall_heat_in_j, {"substrate": 3e-9, "blade": -4e-10})
+        self.assertIsInstance(d.heat, powderdem.HeatDiagnostics)
+        self.assertEqual((d.heat.heat_content_j, d.heat.initial_heat_content_j), (1e-4, 9e-5))
+        self.assertEqual((d.heat.heat_from_walls_j, d.heat.heat_removed_j), (1e-5, 0.0))
+        self.assertEqual((d.heat.balance_error_j, d.heat.substrate_heat_flow_w), (1e-20, 2e-6))
+        self.assertEqual((d.heat.updates, d.heat.substeps), (120, 3))
+        self.assertIs(d.heat.mechanics_frozen, True)
+        self.assertEqual((d.heat.frozen_steps, d.heat.freezes), (1000, 1))
+        self.assertIsNone(client.query("cold").diagnostics.heat)
+
     def test_clump_fields_become_arrays(self):
         def answer(request):
             reply = ok(request)
