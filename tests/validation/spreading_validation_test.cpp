@@ -16,11 +16,14 @@ namespace powderdem {
 namespace {
 
 TEST(SpreadingScene, LayerFitsUnderTheBladeAndEveryBodyIsAccountedFor) {
-  const scene::ResolvedScene resolved =
+  scene::ResolvedScene resolved =
       scene::resolve_scene(scene::load_scene_file(scene::find_bundled_scene("spread-spheres")));
+  ASSERT_TRUE(resolved.config.blade.has_value());
+  // Until 2 ms after the blade arrives: the layer as deposited, before the scene's heating time.
+  const Blade& blade = *resolved.config.blade;
+  resolved.config.end_time_s =
+      blade.start_time_s + (blade.stop_x_m - blade.start_x_m) / blade.speed_m_per_s + 2e-3;
   const SimulationConfig& config = resolved.config;
-  ASSERT_TRUE(config.blade.has_value());
-  const Blade& blade = *config.blade;
   const double substrate_z = config.planes.front().point_m.z();
   Simulation simulation(config);
   const std::int64_t inserted = simulation.bodies().size();
