@@ -24,6 +24,7 @@ double mean_cube(double a, double b) {
 
 SceneSize estimated_size(const SimulationConfig& config) {
   SceneSize size;
+  size.heat = config.heat.has_value();
   auto add = [&size, &config](int population, double bodies) {
     size.bodies += bodies;
     size.spheres += bodies * spheres_per_body(config.populations[population]);
@@ -60,7 +61,17 @@ double estimated_memory_bytes(const SceneSize& size) {
   constexpr double kPairsPerSphere = 8.0;
   // List entry, key and history (80 bytes) and the contact pass's results (121 bytes).
   constexpr double kPairBytes = 200.0;
-  return size.bodies * kBodyBytes + size.spheres * (kSphereBytes + kPairsPerSphere * kPairBytes);
+  // Radiation pair: indices, shift, two slots, coefficient, two slot flows (64 bytes), and its
+  // cell list; per contact pair two slot flows and two conductances; per body six doubles.
+  constexpr double kRadiationPairsPerSphere = 16.0;
+  constexpr double kRadiationPairBytes = 80.0;
+  const double heat_bytes =
+      size.heat ? size.spheres * (kRadiationPairsPerSphere * kRadiationPairBytes +
+                                  kPairsPerSphere * 32.0) +
+                      size.bodies * 48.0
+                : 0.0;
+  return size.bodies * kBodyBytes + size.spheres * (kSphereBytes + kPairsPerSphere * kPairBytes) +
+         heat_bytes;
 }
 
 }  // namespace powderdem

@@ -184,10 +184,12 @@ void Simulation::Impl::evaluate_heat_flows() {
   const double cutoff =
       std::min(h.settings.radiation_cutoff_diameters, thermal::kShieldingReachDiameters) * d50;
   const double cutoff_sq = cutoff * cutoff;
-  h.pair_slot_heat_w.setZero(2 * pair_count);
-  h.pair_slot_conductance_w_per_k.setZero(2 * pair_count);
-  h.wall_contact_heat_w.setZero(wall_count);
-  h.radiation_slot_heat_w.setZero(2 * radiation_count);
+  // Every slot is written below, zeros for contacts and pairs that exchange nothing: clearing
+  // the arrays first would cost a pass over memory as large as the lists.
+  h.pair_slot_heat_w.resize(2 * pair_count);
+  h.pair_slot_conductance_w_per_k.resize(2 * pair_count);
+  h.wall_contact_heat_w.resize(wall_count);
+  h.radiation_slot_heat_w.resize(2 * radiation_count);
   const Eigen::VectorXd& temperature = bodies.temperature_k;
   const Eigen::VectorXd& fourth = h.body_fourth_power_k4;
   const int chunks =
@@ -196,7 +198,13 @@ void Simulation::Impl::evaluate_heat_flows() {
     if (conduction) {
       run_range(
           [&](std::int64_t k) POWDERDEM_LOOP_BODY {
-            if (!pair_results.touching[k]) return;
+            const std::int32_t slot_a = incidence.slot_of_a[k];
+            const std::int32_t slot_b = incidence.slot_of_b[k];
+            if (!pair_results.touching[k]) {
+              h.pair_slot_heat_w[slot_a] = h.pair_slot_heat_w[slot_b] = 0.0;
+              h.pair_slot_conductance_w_per_k[slot_a] = h.pair_slot_conductance_w_per_k[slot_b] = 0.0;
+              return;
+            }
             const int a = pairs.a[k];
             const int b = pairs.b[k];
             const int oa = spheres.owner[a];
@@ -208,15 +216,18 @@ void Simulation::Impl::evaluate_heat_flows() {
                 tables.conductivity(spheres.material[a], spheres.material[b]),
                 pair_results.contact_radius_m[k], distance);
             const double into_a = conductance * (temperature[ob] - temperature[oa]);
-            h.pair_slot_heat_w[incidence.slot_of_a[k]] = into_a;
-            h.pair_slot_heat_w[incidence.slot_of_b[k]] = -into_a;
-            h.pair_slot_conductance_w_per_k[incidence.slot_of_a[k]] = conductance;
-            h.pair_slot_conductance_w_per_k[incidence.slot_of_b[k]] = conductance;
+            h.pair_slot_heat_w[slot_a] = into_a;
+            h.pair_slot_heat_w[slot_b] = -into_a;
+            h.pair_slot_conductance_w_per_k[slot_a] = conductance;
+            h.pair_slot_conductance_w_per_k[slot_b] = conductance;
           },
           chunk_range(pair_count, chunk, chunks));
       run_range(
           [&](std::int64_t k) POWDERDEM_LOOP_BODY {
-            if (!wall_results.touching[k]) return;
+            if (!wall_results.touching[k]) {
+              h.wall_contact_heat_w[k] = 0.0;
+              return;
+            }
             const int s = wall_candidates.sphere[k];
             const Wall& wall = walls[wall_candidates.wall[k]];
             const int owner = spheres.owner[s];
@@ -242,7 +253,11 @@ void Simulation::Impl::evaluate_heat_flows() {
             const Vector3 separation =
                 spheres.position_m.col(b) + list.pairs.shift_m[k] - spheres.position_m.col(a);
             const double distance_sq = separation.squaredNorm();
-            if (distance_sq >= cutoff_sq) return;
+            if (distance_sq >= cutoff_sq) {
+              h.radiation_slot_heat_w[list.slot_of_a[k]] = 0.0;
+              h.radiation_slot_heat_w[list.slot_of_b[k]] = 0.0;
+              return;
+            }
             // sigma eps A_uv (T_j^4 - T_i^4), A_uv = (A_u + A_v)/2 G(|r_u - r_v|)   (paper)
             const double into_a = h.radiation_pair_coefficient_w_per_k4[k] *
                                   shielding(std::sqrt(distance_sq), d50) *

@@ -191,6 +191,13 @@ StateArchive Simulation::Impl::save() const {
 }
 
 void Simulation::Impl::restore(const StateArchive& archive) {
+  const bool archived_heat = archive.integers.count("heat.updates") > 0;
+  if (archived_heat != heat.has_value()) {
+    throw ConfigError("heat", archived_heat
+                                  ? "the checkpoint has heat transfer; the scene must keep it"
+                                  : "the checkpoint was written without heat transfer; it cannot "
+                                    "be switched on at a restart");
+  }
   const Loader loader{archive};
   archive_state(loader, *this);
   resize_fields(spheres, static_cast<Eigen::Index>(spheres.owner.size()));

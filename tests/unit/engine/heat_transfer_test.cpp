@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "powderdem/errors.hpp"
+#include "powderdem/estimates.hpp"
 #include "powderdem/shape.hpp"
 #include "powderdem/simulation.hpp"
 #include "powderdem_test/clump_shapes.hpp"
@@ -398,6 +399,28 @@ TEST(Shielding, TheTableFollowsThePapersErrorFunction) {
   EXPECT_EQ(table(d50 * thermal::kShieldingReachDiameters, d50), 0.0);
   EXPECT_EQ(0.5 * (1.0 - std::erf(6.0)), 0.0);  // the reach is where the formula itself is 0
   EXPECT_EQ(table(0.5 * d50, d50), 1.0);
+}
+
+TEST(HeatBits, HeatCannotBeSwitchedAtARestart) {
+  SimulationConfig without = warm_bed();
+  without.heat.reset();
+  Simulation plain(without);
+  EXPECT_THROW(Simulation(warm_bed(), plain.save_state()), ConfigError);
+  Simulation heated(warm_bed());
+  EXPECT_THROW(Simulation(without, heated.save_state()), ConfigError);
+}
+
+TEST(HeatOff, TheMemoryEstimateCountsHeatOnlyWhenOn) {
+  SimulationConfig with = warm_bed();
+  SimulationConfig without = with;
+  without.heat.reset();
+  const SceneSize on = estimated_size(with);
+  const SceneSize off = estimated_size(without);
+  EXPECT_TRUE(on.heat);
+  EXPECT_FALSE(off.heat);
+  EXPECT_EQ(on.spheres, 2400.0);
+  // The radiation list alone: about 16 pairs of 80 bytes per sphere.
+  EXPECT_GT(estimated_memory_bytes(on) - estimated_memory_bytes(off), 2400.0 * 16 * 64);
 }
 
 TEST(HeatOff, AllocatesAndRunsNothingThermal) {
