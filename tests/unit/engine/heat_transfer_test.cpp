@@ -89,6 +89,86 @@ TEST(Conduction, TwoSpheresInContactRelaxAtTheAnalyticRate) {
   EXPECT_LT(std::abs(sim.diagnostics().heat->balance_error_j()), 1e-13 * content);
 }
 
+// An update that spans more than the explicit limit allows is split and stays a monotone decay:
+// 3,000 steps of 1e-7 s at a body rate of about 3,500 /s is past the stability bound.
+TEST(Conduction, AnUpdatePastTheStabilityLimitIsSubStepped) {
+  const double r = kRadius;
+  const double overlap = 0.01 * r;
+  const double k = 0.05;
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(kHeld, 1e4, k);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->conduction = true;
+  scene.config().heat->interval_steps = 3000;
+  scene.time_step(1e-7);
+  scene.sphere(Vector3::Zero(), Vector3::Zero(), 400.0, r);
+  scene.sphere(Vector3(2.0 * r - overlap, 0, 0), Vector3::Zero(), 380.0, r);
+  Simulation sim(scene.build());
+  const double c = heat_capacity(sim, 0);
+  const double a = hertz_contact_radius(r, r, overlap);
+  const double rate = k * units::pi * a * a / (2.0 * r - overlap) * 2.0 / c;
+  const double update_s = 3000 * sim.dt_s();
+  // Each body's own rate is rate / 2; a part of the update may be at most 0.5 / (rate / 2).
+  const auto parts = static_cast<std::int64_t>(std::ceil(update_s * 0.5 * rate / 0.5));
+  ASSERT_GE(parts, 2);
+  ASSERT_GT(update_s * 0.5 * rate, 1.0);  // one step of this length would overshoot
+  sim.step(12'000);
+  const auto heat = sim.diagnostics().heat;
+  EXPECT_EQ(heat->updates, 4);
+  EXPECT_EQ(heat->substeps, 4 * (parts - 1));
+  const double difference = sim.bodies().temperature_k[0] - sim.bodies().temperature_k[1];
+  const double euler = std::pow(1.0 - rate * update_s / static_cast<double>(parts),
+                                static_cast<double>(4 * parts));
+  EXPECT_NEAR(difference / 20.0, euler, 1e-9);
+  EXPECT_GT(difference, 0.0);  // a monotone decay: no overshoot, as one long step would give
+}
+
+TEST(Convection, AnIsolatedSphereRelaxesToTheAmbient) {
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(1.0, 1e3, 0.12);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->convection = true;
+  scene.config().heat->ambient_temperature_k = 300.0;
+  scene.time_step(1e-6);
+  scene.sphere(Vector3::Zero(), Vector3::Zero(), 400.0);
+  Simulation sim(scene.build());
+  const Material& m = sim.config().materials[0];
+  const double area = 4.0 * units::pi * kRadius * kRadius;
+  const double rate = m.convection_coefficient_w_per_m2_k * area /
+                      (sim.bodies().mass_kg[0] * m.heat_capacity_j_per_kg_k);
+  const auto steps = static_cast<std::int64_t>(1.0 / (rate * sim.dt_s()));
+  sim.step(steps);
+  const double expected = 300.0 + 100.0 * std::exp(-rate * sim.time_s());
+  EXPECT_NEAR((sim.bodies().temperature_k[0] - 300.0) / (expected - 300.0), 1.0, 2e-3);
+  const auto heat = sim.diagnostics().heat;
+  EXPECT_LT(heat->heat_from_ambient_j, 0.0);
+  EXPECT_LT(std::abs(heat->balance_error_j()), 1e-12 * heat->heat_content_j);
+}
+
+// Latent heat: the same radiative heating towards T_m takes longer, and the heat content with
+// L_f f(T) balances what came in, to the first-order error of Euler on c_app.
+TEST(LatentHeat, SlowsTheApproachToTheMeltingPointAndKeepsTheBooks) {
+  auto run = [](bool latent) {
+    test::SceneBuilder scene;
+    scene.config().materials[0] = held_material(1.0, 1e3, 0.12);
+    scene.substrate(450.0);
+    scene.config().heat = no_heat_terms();
+    scene.config().heat->radiation = true;
+    scene.config().heat->latent_heat = latent;
+    scene.time_step(1e-6);
+    scene.sphere(Vector3(0, 0, 1.5 * kRadius), Vector3::Zero(), 420.0);
+    Simulation sim(scene.build());
+    sim.step(3000);
+    return sim.diagnostics();
+  };
+  const Diagnostics sensible = run(false);
+  const Diagnostics latent = run(true);
+  EXPECT_LT(latent.mean_temperature_k, sensible.mean_temperature_k - 1.0);
+  const double gained = latent.heat->heat_content_j - latent.heat->initial_heat_content_j;
+  EXPECT_GT(gained, sensible.heat->heat_content_j - sensible.heat->initial_heat_content_j);
+  EXPECT_NEAR(latent.heat->heat_from_walls_j / gained, 1.0, 1e-3);
+}
+
 TEST(Conduction, AnIsolatedBedKeepsItsHeatAndApproachesTheMean) {
   test::SceneBuilder scene;
   scene.config().materials[0] = held_material(1.0, 1e5, 0.12);
@@ -231,6 +311,18 @@ TEST(FrozenMechanics, FreezesAtRestAndFollowsTheFullyCoupledRun) {
   ASSERT_GT(rise, 10.0);
   EXPECT_NEAR(f.mean_temperature_k - 393.0, rise, 0.02 * rise);
   EXPECT_LT(std::abs(f.heat->balance_error_j()), 1e-10 * f.heat->heat_content_j);
+}
+
+// With thermal softening on, the heating layer's modulus moves past 1 % more than once: each time
+// mechanics resume, and freeze again once the bed has settled to its softer contacts.
+TEST(FrozenMechanics, SofteningResumesMechanics) {
+  SimulationConfig config = layer_on_substrate(true);
+  config.models.thermal_softening = true;
+  Simulation sim(config);
+  sim.step(40'000);
+  const auto heat = sim.diagnostics().heat;
+  EXPECT_GE(heat->freezes, 2);
+  EXPECT_GT(heat->frozen_steps, 10'000);
 }
 
 TEST(FrozenMechanics, AParameterChangeResumesMechanics) {
