@@ -169,7 +169,7 @@ struct Guards {
 // body, conduction through contacts (with each other, the walls and the blade), radiation
 // between nearby spheres and to the substrate. Absent from a config: nothing thermal exists.
 struct FrozenMechanics {
-  // Mechanics freeze when, at a check, the kinetic energy is below this fraction of
+  // Mechanics freeze when, at a check, the translational kinetic energy is below this fraction of
   // sum m |g| d_eq and no body has moved more than `displacement_ratio` x the smallest
   // equivalent diameter since the last check.
   double kinetic_energy_ratio = 1e-7;

@@ -8,7 +8,6 @@
 
 #include "contact/modulus_kernel.hpp"
 #include "core/parallel_for.hpp"
-#include "integrate/velocity_verlet.hpp"
 #include "pipeline/simulation_impl.hpp"
 #include "thermal/heat_kernels.hpp"
 
@@ -432,7 +431,9 @@ void Simulation::Impl::check_freeze() {
     double largest_move_sq = 0.0;
     const double g = config.gravity_m_per_s2.norm();
     for (Eigen::Index i = 0; i < n; ++i) {
-      kinetic += kinetic_energy_j(bodies, i);
+      // Translational only: a sphere spinning about its contact normal (nothing resists that
+      // twist) keeps its rotational energy for ever without moving the contact network.
+      kinetic += 0.5 * bodies.mass_kg[i] * bodies.velocity_m_per_s.col(i).squaredNorm();
       scale += bodies.mass_kg[i] * g * 2.0 * bodies.equivalent_radius_m[i];
       smallest_diameter = std::min(smallest_diameter, 2.0 * bodies.equivalent_radius_m[i]);
       largest_move_sq = std::max(
