@@ -32,6 +32,20 @@ struct SpherePairs {
   }
 };
 
+// CSR offsets of a pair list's incidence rows: sphere s owns entries first[s] .. first[s + 1],
+// one for each pair it belongs to (as a or as b).
+inline std::vector<std::int32_t> incidence_offsets(std::int64_t sphere_count,
+                                                   const SpherePairs& pairs) {
+  const auto n = static_cast<std::size_t>(sphere_count);
+  std::vector<std::int32_t> first(n + 1, 0);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    ++first[pairs.a[k] + 1];
+    ++first[pairs.b[k] + 1];
+  }
+  for (std::size_t s = 0; s < n; ++s) first[s + 1] += first[s];
+  return first;
+}
+
 // What the pair searches read: spheres, their owners (pairs within one body are skipped) and the
 // margin added to r_a + r_b.
 struct PairQuery {

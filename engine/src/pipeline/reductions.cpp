@@ -5,12 +5,7 @@ namespace powderdem {
 void Incidence::build(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
                       const std::vector<std::int32_t>& wall_sphere) {
   const auto n = static_cast<std::size_t>(sphere_count);
-  pair_first.assign(n + 1, 0);
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    ++pair_first[pairs.a[k] + 1];
-    ++pair_first[pairs.b[k] + 1];
-  }
-  for (std::size_t s = 0; s < n; ++s) pair_first[s + 1] += pair_first[s];
+  pair_first = neighbor::incidence_offsets(sphere_count, pairs);
   slot_of_a.resize(pairs.size());
   slot_of_b.resize(pairs.size());
   std::vector<std::int32_t> next(pair_first.begin(), pair_first.end() - 1);

@@ -23,12 +23,7 @@ void RadiationList::build(const neighbor::PairQuery& query, double reach_m,
 
 void RadiationList::index(std::int64_t sphere_count) {
   const auto n = static_cast<std::size_t>(sphere_count);
-  row_first.assign(n + 1, 0);
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    ++row_first[pairs.a[k] + 1];
-    ++row_first[pairs.b[k] + 1];
-  }
-  for (std::size_t s = 0; s < n; ++s) row_first[s + 1] += row_first[s];
+  row_first = neighbor::incidence_offsets(sphere_count, pairs);
   // Each slot as (partner, shift, pair k, side), sorted within its row by partner and shift.
   struct Entry {
     std::int32_t partner;
