@@ -185,10 +185,12 @@ void Simulation::Impl::evaluate_heat_flows() {
   const double cutoff_sq = cutoff * cutoff;
   // Every slot is written below, zeros for contacts and pairs that exchange nothing: clearing
   // the arrays first would cost a pass over memory as large as the lists.
-  h.pair_slot_heat_w.resize(2 * pair_count);
-  h.pair_slot_conductance_w_per_k.resize(2 * pair_count);
-  h.wall_contact_heat_w.resize(wall_count);
-  h.radiation_slot_heat_w.resize(2 * radiation_count);
+  if (conduction) {
+    h.pair_slot_heat_w.resize(2 * pair_count);
+    h.pair_slot_conductance_w_per_k.resize(2 * pair_count);
+    h.wall_contact_heat_w.resize(wall_count);
+  }
+  if (radiation) h.radiation_slot_heat_w.resize(2 * radiation_count);
   const Eigen::VectorXd& temperature = bodies.temperature_k;
   const Eigen::VectorXd& fourth = h.body_fourth_power_k4;
   const int chunks =

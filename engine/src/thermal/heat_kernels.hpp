@@ -73,14 +73,6 @@ class ShieldingTable {
   std::array<double, kIntervals + 1> slope_{};
 };
 
-// A_i r_u^2 / R_i^2: the share of body i's real surface area A_i that sphere u of radius r_u
-// radiates from, R_i the body's (equivalent) radius                      (paper, A_uv and A_u)
-inline double radiating_area_m2(double body_area_m2, double sphere_radius_m,
-                                double body_radius_m) {
-  const double ratio = sphere_radius_m / body_radius_m;
-  return body_area_m2 * ratio * ratio;
-}
-
 // sigma eps A (T_from^4 - T_to^4): the heat radiated from `from` to `to`   (paper, Q^rad)
 inline double radiated_w(double emissivity, double area_m2, double from_k, double to_k) {
   const double from2 = from_k * from_k;

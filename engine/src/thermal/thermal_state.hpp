@@ -21,7 +21,7 @@ struct HeatTables {
   std::vector<double> pair_conductivity_w_per_m_k;  // harmonic mean of the corrected k
   std::vector<double> pair_emissivity;              // arithmetic mean
   // A_i / R_i^2 per population and shape (4 pi for a sphere, 4 x the shape's area at d = 1):
-  // a sphere of radius r of such a body radiates from (A_i / R_i^2) r^2.
+  // a sphere u of radius r_u radiates from A_i r_u^2 / R_i^2             (paper, A_uv and A_u)
   std::vector<std::vector<double>> area_per_radius_sq;  // [population][shape + 1]
   std::vector<Material> population_material;            // each population's material
 
