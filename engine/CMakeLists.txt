@@ -33,5 +33,6 @@ target_include_directories(powderdem_engine_internal INTERFACE ${CMAKE_CURRENT_S
 target_link_libraries(powderdem_engine_internal INTERFACE powderdem_engine)
 
 add_subdirectory(scene)  # powderdem_scene: Protobuf Scene -> SimulationConfig, validation
+add_subdirectory(analysis)  # powderdem_analysis: the study's measurements, the temperature field
 add_subdirectory(io)     # powderdem_io: HDF5 snapshots, series, XDMF, checkpoints
 add_subdirectory(cli)    # the `powderdem` command

@@ -50,4 +50,39 @@ v1::Diagnostics to_proto(const Diagnostics& d) {
   return out;
 }
 
+v1::SpreadingAnalyses to_proto(const analysis::SpreadingSeries& series,
+                               const analysis::DepositedLayer& layer,
+                               const std::vector<Population>& populations) {
+  v1::SpreadingAnalyses out;
+  v1::SurfaceFlow& flow = *out.mutable_surface_flow();
+  flow.set_spreading_length_m(series.surface_flow.spreading_length_m);
+  flow.set_mean_speed_m_per_s(series.surface_flow.mean_speed_m_per_s);
+  flow.set_body_count(series.surface_flow.body_count);
+  flow.set_heap_length_m(series.surface_flow.heap_length_m);
+  flow.set_heap_height_m(series.surface_flow.heap_height_m);
+  flow.set_heap_angle_deg(series.surface_flow.heap_angle_deg);
+  v1::BladeTemperature& blade = *out.mutable_blade();
+  blade.set_spreading_length_m(series.blade.spreading_length_m);
+  blade.set_mean_temperature_k(series.blade.mean_temperature_k);
+  blade.set_body_count(series.blade.body_count);
+  v1::DepositedLayer& deposited = *out.mutable_layer();
+  deposited.set_x_begin_m(layer.x_begin_m);
+  deposited.set_x_end_m(layer.x_end_m);
+  deposited.set_x_bin_m(layer.x_bin_m);
+  deposited.set_z_bin_m(layer.z_bin_m);
+  for (std::size_t p = 0; p < layer.populations.size(); ++p) {
+    const analysis::PopulationProfile& profile = layer.populations[p];
+    v1::PopulationProfile& entry = *deposited.add_populations();
+    if (p < populations.size()) entry.set_population(populations[p].name);
+    entry.set_body_count(profile.body_count);
+    entry.mutable_p_x_per_m()->Add(profile.p_x_per_m.begin(), profile.p_x_per_m.end());
+    entry.mutable_p_z_per_m()->Add(profile.p_z_per_m.begin(), profile.p_z_per_m.end());
+  }
+  deposited.set_thickness_m(layer.thickness_m);
+  deposited.set_packing_fraction(layer.packing_fraction);
+  deposited.set_coordination_number(layer.coordination_number);
+  deposited.set_body_count(layer.body_count);
+  return out;
+}
+
 }  // namespace powderdem::server

@@ -29,7 +29,11 @@ Reply step(RunSession& session, const RequestContext& context, const v1::StepReq
 Reply query(RunSession& session, const v1::QueryRequest& request) {
   const Simulation& sim = session.simulation();
   if (request.has_particles()) check_selection(request.particles(), session.particle_limit());
-  std::optional<io::TemperatureGrid> grid;
+  if (request.analyses() && !sim.config().blade) {
+    throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, "query.analyses",
+                 "the spreading analyses need a blade, and this run's scene has none");
+  }
+  std::optional<analysis::TemperatureGrid> grid;
   if (request.has_temperature_grid()) {
     grid = resolve_grid(request.temperature_grid(), sim.config().domain, "query.temperature_grid");
   }
@@ -41,8 +45,12 @@ Reply query(RunSession& session, const v1::QueryRequest& request) {
     *out.mutable_particles() = select_particles(sim.bodies(), sim.spheres(), request.particles(),
                                                 session.particle_limit());
   }
+  if (request.analyses()) {
+    *out.mutable_analyses() = to_proto(analysis::spreading_series(sim),
+                                       analysis::deposited_layer(sim), sim.config().populations);
+  }
   if (grid) {
-    const io::BinnedTemperature binned = io::bin_temperature(sim.bodies(), *grid);
+    const analysis::BinnedTemperature binned = analysis::bin_temperature(sim.bodies(), *grid);
     v1::TemperatureField& field = *out.mutable_temperature();
     *field.mutable_grid() = to_proto(*grid);
     field.mutable_mean_temperature_k()->Add(binned.mean_temperature_k.begin(),

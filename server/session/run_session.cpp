@@ -409,7 +409,7 @@ void RunSession::publish_stream() {
   if (stream_schedule_.due(Topic::kTemperature, *sim_)) {
     const v1::TemperatureGridSpec& grid = stream_settings_.temperature_grid();
     publish(stream_frames_.temperature(*sim_, grid,
-                                       io::bin_temperature(sim_->bodies(), from_proto(grid))));
+                                       analysis::bin_temperature(sim_->bodies(), from_proto(grid))));
     stream_schedule_.published(Topic::kTemperature, *sim_);
   }
   if (stream_schedule_.due(Topic::kDiagnostics, *sim_)) {

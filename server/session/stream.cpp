@@ -98,7 +98,7 @@ StreamMessage StreamFrames::finish(Topic topic, const v1::FrameHeader& h,
 }
 
 StreamMessage StreamFrames::temperature(const Simulation& sim, const v1::TemperatureGridSpec& grid,
-                                        const io::BinnedTemperature& field) {
+                                        const analysis::BinnedTemperature& field) {
   v1::FrameHeader h = header(Topic::kTemperature, sim.time_s(), sim.step_index());
   *h.mutable_temperature_grid() = grid;
   describe_array(h, "mean_temperature_k", "<f4", grid.nz(), grid.nx());

@@ -47,7 +47,7 @@ class StreamFrames {
   explicit StreamFrames(std::string run_id) : run_id_(std::move(run_id)) {}
 
   StreamMessage temperature(const Simulation& sim, const v1::TemperatureGridSpec& grid,
-                            const io::BinnedTemperature& field);
+                            const analysis::BinnedTemperature& field);
   StreamMessage diagnostics(const Simulation& sim, const v1::Diagnostics& diagnostics);
   StreamMessage event(double time_s, std::int64_t step, std::string_view kind,
                       std::string_view text);

@@ -32,10 +32,10 @@ int resolve_bins(int bins, int fallback, const std::string& field) {
 
 }  // namespace
 
-io::TemperatureGrid resolve_grid(const v1::TemperatureGridSpec& spec, const Domain& domain,
+analysis::TemperatureGrid resolve_grid(const v1::TemperatureGridSpec& spec, const Domain& domain,
                                  std::string_view field_path) {
   const std::string field(field_path);
-  io::TemperatureGrid out = io::domain_temperature_grid(domain);
+  analysis::TemperatureGrid out = analysis::domain_temperature_grid(domain);
   out.nx = resolve_bins(spec.nx(), out.nx, field + ".nx");
   out.nz = resolve_bins(spec.nz(), out.nz, field + ".nz");
   if (static_cast<std::int64_t>(out.nx) * out.nz > kMaxGridBins) {
@@ -53,7 +53,7 @@ io::TemperatureGrid resolve_grid(const v1::TemperatureGridSpec& spec, const Doma
   return out;
 }
 
-v1::TemperatureGridSpec to_proto(const io::TemperatureGrid& grid) {
+v1::TemperatureGridSpec to_proto(const analysis::TemperatureGrid& grid) {
   v1::TemperatureGridSpec out;
   out.set_nx(grid.nx);
   out.set_nz(grid.nz);
@@ -64,7 +64,7 @@ v1::TemperatureGridSpec to_proto(const io::TemperatureGrid& grid) {
   return out;
 }
 
-io::TemperatureGrid from_proto(const v1::TemperatureGridSpec& grid) {
+analysis::TemperatureGrid from_proto(const v1::TemperatureGridSpec& grid) {
   return {grid.nx(), grid.nz(), grid.x_min_m(), grid.x_max_m(), grid.z_min_m(), grid.z_max_m()};
 }
 

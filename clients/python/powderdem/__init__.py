@@ -36,6 +36,7 @@ from powderdem.errors import (  # noqa: E402
 )
 from powderdem.results import (  # noqa: E402
     CheckpointInfo,
+    DepositedLayer,
     Diagnostics,
     HeatDiagnostics,
     Parameters,
@@ -45,6 +46,7 @@ from powderdem.results import (  # noqa: E402
     QueryResult,
     RunInfo,
     SetParameterResult,
+    SpreadingAnalyses,
     StepResult,
     StreamSettings,
     TemperatureField,
@@ -59,6 +61,7 @@ __all__ = [
     "Client",
     "ConnectionInfo",
     "DeadlineExceeded",
+    "DepositedLayer",
     "Diagnostics",
     "Error",
     "Event",
@@ -79,6 +82,7 @@ __all__ = [
     "RunInfo",
     "ServerError",
     "SetParameterResult",
+    "SpreadingAnalyses",
     "StepResult",
     "StreamSettings",
     "Subscription",

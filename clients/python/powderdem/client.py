@@ -35,6 +35,7 @@ from powderdem.results import (
     RunInfo,
     SelectionLike,
     SetParameterResult,
+    SpreadingAnalyses,
     StepResult,
     StreamSettings,
     TemperatureField,
@@ -397,15 +398,18 @@ class Client:
         diagnostics: bool = True,
         particles: Optional[SelectionLike] = None,
         temperature_grid: Optional[GridLike] = None,
+        analyses: bool = False,
     ) -> QueryResult:
         """A run's state, answered between steps even while it steps.
 
         ``particles``: ``True`` for ids and positions of all, a list of field names
         (``["position", "radius"]``), a dict or :class:`ParticleSelection` with
         ``fields``/``region``/``ids``/``max_count``. ``temperature_grid``: ``(nx, nz)`` or a
-        :class:`TemperatureGrid` for the binned x-z field.
+        :class:`TemperatureGrid` for the binned x-z field. ``analyses``: the study's
+        :class:`SpreadingAnalyses` (runs with a blade; FailedPrecondition otherwise).
         """
-        message = service_pb2.QueryRequest(run_id=run_id, diagnostics=diagnostics)
+        message = service_pb2.QueryRequest(run_id=run_id, diagnostics=diagnostics,
+                                           analyses=analyses)
         selection = as_selection(particles) if particles not in (None, False) else None
         if selection is not None:
             message.particles.CopyFrom(selection.to_proto())
@@ -421,6 +425,7 @@ class Client:
             temperature=TemperatureField.from_proto(reply.temperature)
             if temperature_grid is not None
             else None,
+            analyses=SpreadingAnalyses.from_proto(reply.analyses) if analyses else None,
         )
 
     def temperature_field(

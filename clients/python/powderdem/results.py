@@ -339,6 +339,61 @@ class TemperatureField(NamedTuple):
 
 
 @dataclass(frozen=True)
+class DepositedLayer:
+    """The layer behind the blade (docs/results.md): P(x) and P(z) per population name [1/m],
+    each integrating to 1 over its bins (x from ``x_begin_m`` in ``x_bin_m`` steps, z from the
+    substrate in ``z_bin_m`` steps), bodies per population, and the layer's figures."""
+
+    x_begin_m: float
+    x_end_m: float
+    x_bin_m: float
+    z_bin_m: float
+    p_x_per_m: dict[str, np.ndarray]
+    p_z_per_m: dict[str, np.ndarray]
+    body_counts: dict[str, int]
+    thickness_m: float
+    packing_fraction: float
+    coordination_number: float
+    body_count: int
+
+    @classmethod
+    def from_proto(cls, message: Any) -> "DepositedLayer":
+        populations = list(message.populations)
+        return _copy_fields(
+            cls,
+            message,
+            p_x_per_m={p.population: np.array(p.p_x_per_m) for p in populations},
+            p_z_per_m={p.population: np.array(p.p_z_per_m) for p in populations},
+            body_counts={p.population: p.body_count for p in populations},
+        )
+
+
+@dataclass(frozen=True)
+class SpreadingAnalyses:
+    """The reference study's analyses of a run's current state (runs with a blade): the
+    spreading length X [m], the surface-flow speed V_avg [m/s] and the heap, T_blade [K], the
+    deposited layer. NaN where a figure had no bodies to measure."""
+
+    spreading_length_m: float
+    surface_flow_speed_m_per_s: float
+    surface_flow_bodies: int
+    heap_length_m: float
+    heap_height_m: float
+    heap_angle_deg: float
+    blade_temperature_k: float
+    blade_region_bodies: int
+    layer: DepositedLayer
+
+    @classmethod
+    def from_proto(cls, message: Any) -> "SpreadingAnalyses":
+        flow, blade = message.surface_flow, message.blade
+        return cls(flow.spreading_length_m, flow.mean_speed_m_per_s, flow.body_count,
+                   flow.heap_length_m, flow.heap_height_m, flow.heap_angle_deg,
+                   blade.mean_temperature_k, blade.body_count,
+                   DepositedLayer.from_proto(message.layer))
+
+
+@dataclass(frozen=True)
 class QueryResult:
     """A Query's answer; parts that were not asked for are ``None``."""
 
@@ -346,6 +401,7 @@ class QueryResult:
     diagnostics: Optional[Diagnostics]
     particles: Optional[Particles]
     temperature: Optional[TemperatureField]
+    analyses: Optional[SpreadingAnalyses] = None
 
 
 @dataclass(frozen=True)

@@ -222,4 +222,9 @@ struct SimulationConfig {
   double skin_m = 0.0;  // 0: a tenth of the largest diameter
 };
 
+// The height of the substrate (planes[0] when the scene has planes), else the box's floor.
+inline double substrate_z_m(const SimulationConfig& config) {
+  return config.planes.empty() ? config.domain.lower_m.z() : config.planes.front().point_m.z();
+}
+
 }  // namespace powderdem

@@ -108,7 +108,12 @@ void OutputRecorder::write_snapshot(const Simulation& sim) {
 }
 
 void OutputRecorder::write_series(const Simulation& sim) {
-  file_.append_series(sim.diagnostics());
+  if (sim.config().blade) {
+    const analysis::SpreadingSeries spreading = analysis::spreading_series(sim);
+    file_.append_series(sim.diagnostics(), &spreading);
+  } else {
+    file_.append_series(sim.diagnostics());
+  }
   series_.written(sim.time_s(), sim.dt_s());
   last_series_step_ = sim.step_index();
 }

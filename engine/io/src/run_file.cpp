@@ -9,7 +9,7 @@
 #include <variant>
 
 #include "hdf5.hpp"
-#include "powderdem/io/temperature_field.hpp"
+#include "powderdem/analysis/temperature_field.hpp"
 #include "xdmf.hpp"
 
 namespace powderdem::io {
@@ -67,6 +67,26 @@ const std::array<SeriesColumn<WallLoad>, 3> kWallForceColumns{{
 const std::array<SeriesColumn<WallLoad>, 2> kWallHeatColumns{{
     {"_heat_in", "J", [](const WallLoad& w) { return w.heat_in_j; }},
     {"_heat_flow", "W", [](const WallLoad& w) { return w.heat_flow_w; }},
+}};
+
+// Only in runs with a blade: the reference study's V_avg(X) and T_blade(X) (docs/output.md).
+const std::array<SeriesColumn<analysis::SpreadingSeries>, 8> kSpreadingSeriesColumns{{
+    {"spreading_length", "m",
+     [](const analysis::SpreadingSeries& s) { return s.surface_flow.spreading_length_m; }},
+    {"surface_flow_speed", "m/s",
+     [](const analysis::SpreadingSeries& s) { return s.surface_flow.mean_speed_m_per_s; }},
+    {"surface_flow_bodies", "1",
+     [](const analysis::SpreadingSeries& s) { return s.surface_flow.body_count; }},
+    {"heap_length", "m",
+     [](const analysis::SpreadingSeries& s) { return s.surface_flow.heap_length_m; }},
+    {"heap_height", "m",
+     [](const analysis::SpreadingSeries& s) { return s.surface_flow.heap_height_m; }},
+    {"heap_angle", "deg",
+     [](const analysis::SpreadingSeries& s) { return s.surface_flow.heap_angle_deg; }},
+    {"blade_temperature", "K",
+     [](const analysis::SpreadingSeries& s) { return s.blade.mean_temperature_k; }},
+    {"blade_region_bodies", "1",
+     [](const analysis::SpreadingSeries& s) { return s.blade.body_count; }},
 }};
 
 template <class T>
@@ -141,8 +161,8 @@ std::vector<double> bin_edges_m(double min, double max, int bins) {
 // /snapshots/<n>/temperature_field: [nz, nx] arrays, laid out as the server's Query and stream
 // send theirs, and the bin edges, so a reader needs nothing else to plot it.
 void write_temperature_field(hid_t snapshot, const Simulation& sim) {
-  const TemperatureGrid grid = domain_temperature_grid(sim.config().domain);
-  const BinnedTemperature field = bin_temperature(sim.bodies(), grid);
+  const analysis::TemperatureGrid grid = analysis::domain_temperature_grid(sim.config().domain);
+  const analysis::BinnedTemperature field = analysis::bin_temperature(sim.bodies(), grid);
   const Handle group = hdf5::create_group(snapshot, "temperature_field");
   const auto nx = static_cast<hsize_t>(grid.nx);
   const auto nz = static_cast<hsize_t>(grid.nz);
@@ -152,6 +172,37 @@ void write_temperature_field(hid_t snapshot, const Simulation& sim) {
                   bin_edges_m(grid.x_min_m, grid.x_max_m, grid.nx).data(), "m");
   write_with_unit(group.get(), "z_edges", {nz + 1},
                   bin_edges_m(grid.z_min_m, grid.z_max_m, grid.nz).data(), "m");
+}
+
+// The deposited layer behind the blade, in /snapshots/<n>/deposited_layer: P(x) and P(z) per
+// population ([populations, bins], 1/m, each row integrating to 1), their bin edges, the bodies per
+// population, and the layer's thickness, packing fraction and coordination number as attributes.
+// Absent until the blade has left a layer behind.
+void write_deposited_layer(hid_t snapshot, const Simulation& sim) {
+  const analysis::DepositedLayer layer = analysis::deposited_layer(sim);
+  const auto populations = static_cast<hsize_t>(layer.populations.size());
+  if (populations == 0 || layer.populations.front().p_x_per_m.empty()) return;  // none behind yet
+  const Handle group = hdf5::create_group(snapshot, "deposited_layer");
+  std::vector<double> p_x, p_z;
+  std::vector<std::int64_t> counts;
+  for (const analysis::PopulationProfile& p : layer.populations) {
+    p_x.insert(p_x.end(), p.p_x_per_m.begin(), p.p_x_per_m.end());
+    p_z.insert(p_z.end(), p.p_z_per_m.begin(), p.p_z_per_m.end());
+    counts.push_back(p.body_count);
+  }
+  const auto nx = static_cast<hsize_t>(p_x.size()) / populations;
+  const auto nz = static_cast<hsize_t>(p_z.size()) / populations;
+  write_with_unit(group.get(), "p_x", {populations, nx}, p_x.data(), "1/m");
+  write_with_unit(group.get(), "p_z", {populations, nz}, p_z.data(), "1/m");
+  write_with_unit(group.get(), "body_count", {populations}, counts.data(), "1");
+  std::vector<double> x_edges(nx + 1), z_edges(nz + 1);
+  for (hsize_t k = 0; k <= nx; ++k) x_edges[k] = layer.x_begin_m + layer.x_bin_m * k;
+  for (hsize_t k = 0; k <= nz; ++k) z_edges[k] = layer.z_bin_m * k;
+  write_with_unit(group.get(), "x_edges", {nx + 1}, x_edges.data(), "m");
+  write_with_unit(group.get(), "z_edges", {nz + 1}, z_edges.data(), "m");
+  hdf5::write_attribute(group.get(), "thickness_m", layer.thickness_m);
+  hdf5::write_attribute(group.get(), "packing_fraction", layer.packing_fraction);
+  hdf5::write_attribute(group.get(), "coordination_number", layer.coordination_number);
 }
 
 }  // namespace
@@ -168,6 +219,8 @@ struct RunFile::Impl {
   std::int64_t rows = 0;
   bool heat_columns = false;
   SeriesColumns<HeatDiagnostics> heat_series;
+  bool spreading_columns = false;  // likewise, for runs with a blade
+  SeriesColumns<analysis::SpreadingSeries> spreading_series;
   // <wall>_force_x, ... for each wall, created with the first row (the walls are those of the
   // run, fixed while it lasts).
   std::vector<SeriesColumns<WallLoad>> wall_series;
@@ -223,6 +276,7 @@ struct RunFile::Impl {
     write_field(group.get(), snapshot_field::orientation, count, bodies.orientation.data());
     write_field(group.get(), snapshot_field::shape, count, bodies.shape.data());
     if (sim.config().heat) write_temperature_field(group.get(), sim);
+    if (sim.config().blade) write_deposited_layer(group.get(), sim);
     const auto sphere_count = clumps ? static_cast<hsize_t>(spheres.size()) : hsize_t{0};
     if (clumps) {
       const Handle sphere_group = hdf5::create_group(group.get(), "spheres");
@@ -252,13 +306,20 @@ struct RunFile::Impl {
     hdf5::write_string_attribute(dataset.get(), "unit", "1");
   }
 
-  void append_series(const Diagnostics& d) {
+  void append_series(const Diagnostics& d, const analysis::SpreadingSeries* spreading) {
     if (rows == 0 && d.heat) {
       heat_columns = true;
       heat_series.add(series_group.get(), "", kHeatSeriesColumns);
     }
     if (heat_columns && !d.heat) {
       throw std::logic_error("a series row without heat diagnostics in a run with heat transfer");
+    }
+    if (rows == 0 && spreading) {
+      spreading_columns = true;
+      spreading_series.add(series_group.get(), "", kSpreadingSeriesColumns);
+    }
+    if (spreading_columns != (spreading != nullptr)) {
+      throw std::logic_error("a series row with spreading analyses only in some rows");
     }
     for (std::size_t w = wall_series.size(); w < d.wall_loads.size(); ++w) {
       SeriesColumns<WallLoad>& columns = wall_series.emplace_back();
@@ -267,6 +328,7 @@ struct RunFile::Impl {
     }
     series.append(d);
     if (heat_columns) heat_series.append(*d.heat);
+    if (spreading_columns) spreading_series.append(*spreading);
     for (std::size_t w = 0; w < d.wall_loads.size(); ++w) wall_series[w].append(d.wall_loads[w]);
     ++rows;
     flush();
@@ -299,8 +361,8 @@ void RunFile::write_snapshot(const Simulation& sim) {
   hdf5::about_file(impl_->path, [&] { impl_->write_snapshot(sim); });
 }
 
-void RunFile::append_series(const Diagnostics& d) {
-  hdf5::about_file(impl_->path, [&] { impl_->append_series(d); });
+void RunFile::append_series(const Diagnostics& d, const analysis::SpreadingSeries* spreading) {
+  hdf5::about_file(impl_->path, [&] { impl_->append_series(d, spreading); });
 }
 
 void RunFile::record_event(double time_s, std::string_view kind, std::string_view text) {

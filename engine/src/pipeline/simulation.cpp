@@ -51,14 +51,13 @@ void Simulation::Impl::derive_parameters() {
   }
   select_contact_law();
 
-  const double substrate_z_m =
-      config.planes.empty() ? config.domain.lower_m.z() : config.planes.front().point_m.z();
+  const double substrate_z = substrate_z_m(config);
   if (!config.blade) {
     blade.reset();
   } else if (blade) {
-    blade->respecify(*config.blade, substrate_z_m);
+    blade->respecify(*config.blade, substrate_z);
   } else {
-    blade.emplace(*config.blade, substrate_z_m);
+    blade.emplace(*config.blade, substrate_z);
   }
   walls.clear();
   wall_names.clear();

@@ -12,7 +12,7 @@
 #include <tuple>
 
 #include "io_test_support.hpp"
-#include "powderdem/io/temperature_field.hpp"
+#include "powderdem/analysis/temperature_field.hpp"
 
 namespace powderdem::io {
 namespace {
@@ -235,7 +235,7 @@ TEST(RunFile, HeatTransferAddsHeatColumnsAndATemperatureField) {
   config.planes.front().temperature_k = 443.0;  // warmer than the spheres: heat flows in
   Simulation sim(config);
   std::vector<Diagnostics> rows;
-  std::vector<BinnedTemperature> fields;
+  std::vector<analysis::BinnedTemperature> fields;
   {
     RunFile run(dir / "run.h5", "{}");
     for (int k = 0; k < 2; ++k) {
@@ -243,7 +243,8 @@ TEST(RunFile, HeatTransferAddsHeatColumnsAndATemperatureField) {
       run.write_snapshot(sim);
       run.append_series(sim.diagnostics());
       rows.push_back(sim.diagnostics());
-      fields.push_back(bin_temperature(sim.bodies(), domain_temperature_grid(config.domain)));
+      fields.push_back(
+          analysis::bin_temperature(sim.bodies(), analysis::domain_temperature_grid(config.domain)));
     }
   }
   ASSERT_TRUE(rows[1].heat);

@@ -40,7 +40,7 @@ TEST(StreamFrames, TemperaturePayloadIsFloat32AndInt32InZXOrder) {
   v1::TemperatureGridSpec grid;
   grid.set_nx(3);
   grid.set_nz(2);
-  io::BinnedTemperature field{{1, 2, 3, 4, 5, NAN}, {1, 1, 2, 3, 5, 0}};
+  analysis::BinnedTemperature field{{1, 2, 3, 4, 5, NAN}, {1, 1, 2, 3, 5, 0}};
   const StreamMessage message = frames.temperature(sim, grid, field);
   EXPECT_EQ(message.topic, "run/r1/temperature");
   v1::FrameHeader header;

@@ -24,15 +24,15 @@ TEST(TemperatureGrid, UnsetRangesSpanTheDomainAndBinsDefault) {
   domain.lower_m = Vector3(-1.0, 0.0, 0.5);
   domain.upper_m = Vector3(2.0, 1.0, 4.0);
   EXPECT_EQ(resolve_grid(v1::TemperatureGridSpec(), domain, "g"),
-            (io::TemperatureGrid{io::kDefaultTemperatureGridNx, io::kDefaultTemperatureGridNz, -1.0,
+            (analysis::TemperatureGrid{analysis::kDefaultTemperatureGridNx, analysis::kDefaultTemperatureGridNz, -1.0,
                                  2.0, 0.5, 4.0}));
   EXPECT_EQ(resolve_grid(grid(4, 2, 0.0, 1.0, 0.0, 0.0), domain, "g"),
-            (io::TemperatureGrid{4, 2, 0.0, 1.0, 0.5, 4.0}));
+            (analysis::TemperatureGrid{4, 2, 0.0, 1.0, 0.5, 4.0}));
 }
 
 TEST(TemperatureGrid, ProtoConversionsKeepEveryField) {
   const v1::TemperatureGridSpec spec = grid(4, 2, -1.0, 1.0, 0.5, 3.0);
-  EXPECT_EQ(from_proto(spec), (io::TemperatureGrid{4, 2, -1.0, 1.0, 0.5, 3.0}));
+  EXPECT_EQ(from_proto(spec), (analysis::TemperatureGrid{4, 2, -1.0, 1.0, 0.5, 3.0}));
   EXPECT_EQ(to_proto(from_proto(spec)).SerializeAsString(), spec.SerializeAsString());
 }
 

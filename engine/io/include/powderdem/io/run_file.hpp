@@ -9,6 +9,7 @@
 #include <memory>
 #include <string_view>
 
+#include "powderdem/analysis/spreading.hpp"
 #include "powderdem/simulation.hpp"
 
 namespace powderdem::io {
@@ -24,7 +25,9 @@ class RunFile {
   RunFile& operator=(RunFile&&) noexcept;
 
   void write_snapshot(const Simulation& sim);
-  void append_series(const Diagnostics& d);
+  // `spreading`: the surface-flow and blade columns, in runs with a blade; a run has them in every
+  // row or in none (decided at the first row).
+  void append_series(const Diagnostics& d, const analysis::SpreadingSeries* spreading = nullptr);
   // `kind` classifies ("phase", "parameters", "failure", ...); `text` says what happened.
   void record_event(double time_s, std::string_view kind, std::string_view text);
 

@@ -1,4 +1,4 @@
-#include "powderdem/io/temperature_field.hpp"
+#include "powderdem/analysis/temperature_field.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace powderdem::io {
+namespace powderdem::analysis {
 
 namespace {
 
@@ -55,4 +55,4 @@ BinnedTemperature bin_temperature(const BodyArrays& bodies, const TemperatureGri
   return out;
 }
 
-}  // namespace powderdem::io
+}  // namespace powderdem::analysis

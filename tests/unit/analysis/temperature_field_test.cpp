@@ -1,11 +1,11 @@
-#include "powderdem/io/temperature_field.hpp"
+#include "powderdem/analysis/temperature_field.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 
-namespace powderdem::io {
+namespace powderdem::analysis {
 namespace {
 
 BodyArrays bodies_at(const std::vector<Vector3>& positions,
@@ -63,4 +63,4 @@ TEST(TemperatureField, RefusesGridsWithoutBinsOrExtent) {
 }
 
 }  // namespace
-}  // namespace powderdem::io
+}  // namespace powderdem::analysis

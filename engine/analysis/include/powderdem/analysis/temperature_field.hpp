@@ -10,7 +10,7 @@
 #include "powderdem/config.hpp"
 #include "powderdem/state.hpp"
 
-namespace powderdem::io {
+namespace powderdem::analysis {
 
 inline constexpr int kDefaultTemperatureGridNx = 64;
 inline constexpr int kDefaultTemperatureGridNz = 16;
@@ -41,4 +41,4 @@ struct BinnedTemperature {
 // max > min (the server reports those against its request's fields before it gets here).
 BinnedTemperature bin_temperature(const BodyArrays& bodies, const TemperatureGrid& grid);
 
-}  // namespace powderdem::io
+}  // namespace powderdem::analysis
