@@ -14,3 +14,8 @@ add_executable(bench_neighbor bench_neighbor.cpp)
 target_link_libraries(bench_neighbor PRIVATE powderdem_engine_internal benchmark::benchmark)
 powderdem_warnings(bench_neighbor)
 add_subdirectory(server)  # bench_server
+# The integrator's stable limit in steps per contact (docs/physics.md, "Time step").
+add_executable(bench_stable_step bench_stable_step.cpp)
+target_link_libraries(bench_stable_step PRIVATE powderdem_engine)
+target_include_directories(bench_stable_step PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+powderdem_warnings(bench_stable_step)

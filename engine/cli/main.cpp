@@ -3,7 +3,7 @@
 //   powderdem run SCENE.json --out RUN.h5 [--set field.path=value]... [--checkpoint CKPT.h5]
 //                 [--threads N]
 //   powderdem run --restart CKPT.h5 --out RUN.h5 [--set ...] [--checkpoint CKPT2.h5] [--threads N]
-//   powderdem validate SCENE.json [--set field.path=value]...
+//   powderdem validate SCENE.json [--set field.path=value]... [--force-time-step]
 //   powderdem shapes ellipsoid|mesh|pa12-library ...   (shapes_command.hpp)
 
 #include <charconv>
@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -37,14 +38,16 @@ using Clock = std::chrono::steady_clock;
 constexpr const char* kUsage =
     "usage:\n"
     "  powderdem run SCENE.json --out RUN.h5 [--set field.path=value]... [--checkpoint CKPT.h5]\n"
-    "                [--threads N] [--quiet]\n"
+    "                [--threads N] [--quiet] [--force-time-step]\n"
     "  powderdem run --restart CKPT.h5 --out RUN.h5 [--set field.path=value]...\n"
-    "                [--checkpoint CKPT.h5] [--threads N] [--quiet]\n"
-    "  powderdem validate SCENE.json [--set field.path=value]...\n";
+    "                [--checkpoint CKPT.h5] [--threads N] [--quiet] [--force-time-step]\n"
+    "  powderdem validate SCENE.json [--set field.path=value]... [--force-time-step]\n";
 constexpr const char* kUsageNotes =
     "SCENE may also name a bundled scene (e.g. 'settle', 'spread-spheres').\n"
     "--threads N: threads for the run's passes (the results are the same for any N); 0, the\n"
-    "default, takes OMP_NUM_THREADS, else every core.\n";
+    "default, takes OMP_NUM_THREADS, else every core.\n"
+    "--force-time-step: accept a time step beyond the integrator's stable limit (fewer than\n"
+    "5 steps per contact); the run file's log records the warning.\n";
 
 struct Arguments {
   std::string command;
@@ -55,6 +58,7 @@ struct Arguments {
   std::vector<std::string> assignments;
   int threads = 0;  // 0: max_threads()
   bool quiet = false;
+  bool force_time_step = false;
 };
 
 int parse_threads(const std::string& text) {
@@ -92,6 +96,8 @@ Arguments parse_arguments(int argc, char** argv) {
       a.threads = parse_threads(value());
     } else if (arg == "--quiet") {
       a.quiet = true;
+    } else if (arg == "--force-time-step") {
+      a.force_time_step = true;
     } else if (!arg.starts_with("--") && a.scene.empty()) {
       a.scene = arg;
     } else {
@@ -129,10 +135,13 @@ void apply_assignments(v1::Scene& s, const std::vector<std::string>& assignments
   }
 }
 
+// A wait estimate: never negative, and beyond a hundred thousand hours not worth the digits.
 std::string format_duration(double seconds) {
-  if (!std::isfinite(seconds)) return "?";
+  constexpr double kLongest_s = 1e5 * 3600.0;
+  if (std::isnan(seconds)) return "?";
+  if (seconds >= kLongest_s) return ">100000h";
   char buffer[32];
-  const long total = static_cast<long>(seconds + 0.5);
+  const long total = static_cast<long>(std::max(0.0, seconds) + 0.5);
   if (total >= 3600) {
     std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", total / 3600, (total / 60) % 60);
   } else {
@@ -141,10 +150,45 @@ std::string format_duration(double seconds) {
   return buffer;
 }
 
+// MemAvailable of /proc/meminfo in bytes; infinity where it cannot be read (not Linux).
+double available_memory_bytes() {
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  double kib = 0.0;
+  std::string unit;
+  while (meminfo >> key >> kib >> unit) {
+    if (key == "MemAvailable:") return kib * 1024.0;
+  }
+  return INFINITY;
+}
+
+// Nothing is allocated for a scene whose estimate exceeds what the machine has free.
+void require_memory(const SceneSize& size) {
+  const double needed = estimated_memory_bytes(size);
+  const double available = available_memory_bytes();
+  if (needed > available) {
+    char what[160];
+    std::snprintf(what, sizeof what,
+                  "the memory estimate of %.1f MiB (%.0f bodies, %.0f spheres) exceeds the %.1f "
+                  "MiB this machine has available (MemAvailable)",
+                  needed / (1024.0 * 1024.0), size.bodies, size.spheres,
+                  available / (1024.0 * 1024.0));
+    throw ConfigError("scene", what);
+  }
+}
+
+scene::ResolvedScene resolve(const v1::Scene& s, const Arguments& args) {
+  scene::ResolvedScene resolved = scene::resolve_scene(s, {.force_time_step = args.force_time_step});
+  for (const std::string& warning : resolved.warnings)
+    std::fprintf(stderr, "powderdem: warning: %s\n", warning.c_str());
+  require_memory(estimated_size(resolved.config));
+  return resolved;
+}
+
 int validate(const Arguments& args) {
   v1::Scene s = load_scene(args.scene);
   apply_assignments(s, args.assignments, false);
-  const scene::ResolvedScene resolved = scene::resolve_scene(s);
+  const scene::ResolvedScene resolved = resolve(s, args);
   const SimulationConfig& c = resolved.config;
   const TimeStepEstimate dt = estimate_time_step(c);
   const SceneSize size = estimated_size(c);
@@ -161,6 +205,8 @@ int validate(const Arguments& args) {
   }
   std::printf("steps to end     %.0f (end time %.4g s)\n", std::ceil(c.end_time_s / dt.dt_s),
               c.end_time_s);
+  std::printf("steps/contact    %.3g (the stable limit is %.3g)\n",
+              dt.hertz_contact_time_s / dt.dt_s, kMinStepsPerContact);
   std::printf("particles        ~%.0f bodies, ~%.0f spheres (estimated from the insertions)\n",
               size.bodies, size.spheres);
   std::printf("memory           ~%.1f MiB\n", estimated_memory_bytes(size) / (1024.0 * 1024.0));
@@ -218,9 +264,10 @@ int run(const Arguments& args) {
   }
   // A restart continues the checkpoint's own scene; changes then go in as a mid-run update would.
   const SimulationConfig saved_config =
-      restart ? scene::resolve_scene(s).config : SimulationConfig{};
+      restart ? scene::resolve_scene(s, {.force_time_step = args.force_time_step}).config
+              : SimulationConfig{};
   apply_assignments(s, args.assignments, restart.has_value());
-  const scene::ResolvedScene resolved = scene::resolve_scene(s);
+  const scene::ResolvedScene resolved = resolve(s, args);
   const std::string scene_json = scene::scene_to_json(s);
 
   Simulation sim = restart ? Simulation(saved_config, restart->state) : Simulation(resolved.config);
@@ -236,6 +283,8 @@ int run(const Arguments& args) {
                sim.threads() == 1 ? "" : "s");
 
   io::RunFile file(args.out, scene_json);
+  for (const std::string& warning : resolved.warnings)
+    file.record_event(sim.time_s(), "warning", warning);
   io::OutputRecorder recorder(file, resolved.output);
   recorder.start(sim);
   Progress progress(args.quiet);

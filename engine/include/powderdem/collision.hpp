@@ -13,10 +13,22 @@ struct CollisionPartners {
 
 // Restitution of a head-on collision: m xi'' = -max(0, rho (xi^{3/2} + 3/2 A_n sqrt(xi) xi')),
 // xi(0) = 0, xi'(0) = impact speed, integrated with fourth-order Runge-Kutta in scaled variables.
+// std::invalid_argument when the scaled dissipation exceeds kMaxScaledDissipation.
 double restitution_coefficient(double dissipation_s, const CollisionPartners& partners,
                                double impact_speed_m_per_s);
 
-// The A_n [s] whose collision at `impact_speed_m_per_s` has restitution `restitution` (0 < e < 1).
+// The largest scaled dissipation beta (below) the collision ODE is solved for. Its step resolves
+// e to 3e-6 relative there (against a step ten times finer); beyond it the error grows as beta
+// and, past beta ~ 1e6, the explicit step turns unstable and the collision need never end.
+constexpr double kMaxScaledDissipation = 100.0;
+
+// The restitution at kMaxScaledDissipation, 3.08e-4: the smallest target that can be solved for
+// (any smaller e is a perfectly plastic contact for every purpose).
+double minimum_restitution();
+
+// The A_n [s] whose collision at `impact_speed_m_per_s` has restitution `restitution`, in
+// [minimum_restitution(), 1); std::invalid_argument outside. Bisection on beta in [0, 100]: at most
+// about 50 solutions of the ODE of at most 33,000 steps each (tens of milliseconds).
 double dissipation_for_restitution(double restitution, const CollisionPartners& partners,
                                    double impact_speed_m_per_s);
 

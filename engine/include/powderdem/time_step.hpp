@@ -14,4 +14,8 @@ struct TimeStepEstimate {
 
 TimeStepEstimate estimate_time_step(const SimulationConfig& config);
 
+// The integrator's stable limit: a time step must resolve the Hertz contact time in at least this
+// many steps. Below it head-on collisions gain energy (bench/bench_stable_step, docs/physics.md).
+constexpr double kMinStepsPerContact = 5.0;
+
 }  // namespace powderdem

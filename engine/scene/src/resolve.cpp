@@ -11,6 +11,8 @@
 #include <map>
 
 #include "powderdem/collision.hpp"
+#include "powderdem/estimates.hpp"
+#include "powderdem/scene/limits.hpp"
 #include "powderdem/scene/scene.hpp"
 #include "powderdem/scene/shapes.hpp"
 #include "powderdem/time_step.hpp"
@@ -74,8 +76,6 @@ double at_least(double value, const std::string& path, double bound, const std::
   return value;
 }
 
-constexpr std::int64_t kMaxHeatInterval = 1'000'000;
-
 std::int64_t count_in(std::int64_t value, const std::string& path, std::int64_t low,
                       std::int64_t high) {
   if (value < low || value > high) {
@@ -88,6 +88,28 @@ std::int64_t count_in(std::int64_t value, const std::string& path, std::int64_t 
 std::int64_t at_least_one(std::int64_t value, const std::string& path) {
   if (value < 1) reject(path, "must be >= 1, got " + std::to_string(value));
   return value;
+}
+
+// The ranges of limits.hpp, whose note says why they exist.
+double diameter(double value, const std::string& path) {
+  return within(value, path, {limits::kMinDiameterM, limits::kMaxDiameterM, true, true},
+                " m (the engine's range of particle sizes)");
+}
+
+double modulus(double value, const std::string& path) {
+  return within(value, path, {limits::kMinModulusPa, limits::kMaxModulusPa, true, true},
+                " Pa (the engine's range of moduli)");
+}
+
+double temperature(double value, const std::string& path) {
+  return within(value, path, {0.0, limits::kMaxTemperatureK, false, true},
+                " K (T^4 of radiation stays finite)");
+}
+
+void at_most_entries(int count, int limit, const std::string& path) {
+  if (count > limit) {
+    reject(path, "at most " + std::to_string(limit) + " entries, got " + std::to_string(count));
+  }
 }
 
 // NaN and Inf are rejected wherever they occur, before any default is derived from them.
@@ -112,6 +134,14 @@ void require_finite(const google::protobuf::Message& message, const std::string&
         reject(join(path, field->name()), "must be finite, got " + format_number(value));
     }
   }
+}
+
+// Before the defaults are written in: filling them in costs materials x populations.
+void check_list_lengths(const v1::Scene& scene) {
+  at_most_entries(scene.materials_size(), limits::kMaxMaterials, "materials");
+  at_most_entries(scene.populations_size(), limits::kMaxPopulations, "populations");
+  at_most_entries(scene.walls_size(), limits::kMaxWalls, "walls");
+  at_most_entries(scene.insertions_size(), limits::kMaxInsertions, "insertions");
 }
 
 Vector3 to_vector(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
@@ -158,18 +188,22 @@ CollisionPartners equal_spheres(const Material& m, double diameter_m) {
 Material convert_material(const v1::Material& in, const std::string& path) {
   Material m;
   m.name = in.name();
-  m.density_kg_per_m3 = positive(in.density_kg_per_m3(), join(path, "density_kg_per_m3"));
-  m.youngs_modulus_pa = positive(in.youngs_modulus_pa(), join(path, "youngs_modulus_pa"));
+  m.density_kg_per_m3 = within(
+      in.density_kg_per_m3(), join(path, "density_kg_per_m3"),
+      {limits::kMinDensityKgPerM3, limits::kMaxDensityKgPerM3, true, true}, " kg/m^3");
+  m.youngs_modulus_pa = modulus(in.youngs_modulus_pa(), join(path, "youngs_modulus_pa"));
   m.physical_youngs_modulus_pa =
-      positive(in.physical_youngs_modulus_pa(), join(path, "physical_youngs_modulus_pa"));
+      modulus(in.physical_youngs_modulus_pa(), join(path, "physical_youngs_modulus_pa"));
   m.poisson_ratio =
       within(in.poisson_ratio(), join(path, "poisson_ratio"), {0.0, 0.5, true, false});
   m.friction_coefficient =
       non_negative(in.friction_coefficient(), join(path, "friction_coefficient"));
   m.surface_energy_j_per_m2 =
-      non_negative(in.surface_energy_j_per_m2(), join(path, "surface_energy_j_per_m2"));
+      within(in.surface_energy_j_per_m2(), join(path, "surface_energy_j_per_m2"),
+             {0.0, limits::kMaxSurfaceEnergyJPerM2, true, true},
+             " J/m^2 (the JKR reach, and so the listed pairs, grow with it)");
   m.melting_temperature_k =
-      positive(in.melting_temperature_k(), join(path, "melting_temperature_k"));
+      temperature(in.melting_temperature_k(), join(path, "melting_temperature_k"));
   m.transition_width_k = positive(in.transition_width_k(), join(path, "transition_width_k"));
   m.heat_capacity_j_per_kg_k =
       positive(in.heat_capacity_j_per_kg_k(), join(path, "heat_capacity_j_per_kg_k"));
@@ -180,21 +214,24 @@ Material convert_material(const v1::Material& in, const std::string& path) {
       non_negative(in.latent_heat_j_per_kg(), join(path, "latent_heat_j_per_kg"));
   m.convection_coefficient_w_per_m2_k = non_negative(
       in.convection_coefficient_w_per_m2_k(), join(path, "convection_coefficient_w_per_m2_k"));
-  if (in.has_restitution()) {
-    const v1::RestitutionTarget& target = in.restitution();
-    const std::string target_path = join(path, "restitution");
-    const double e =
-        within(target.coefficient(), join(target_path, "coefficient"), {0.0, 1.0, false, false});
-    const double speed =
-        positive(target.impact_speed_m_per_s(), join(target_path, "impact_speed_m_per_s"));
-    const double diameter =
-        positive(target.reference_diameter_m(), join(target_path, "reference_diameter_m"));
-    m.normal_dissipation_s = dissipation_for_restitution(e, equal_spheres(m, diameter), speed);
-  } else {
+  if (!in.has_restitution()) {
     m.normal_dissipation_s =
         non_negative(in.normal_dissipation_s(), join(path, "normal_dissipation_s"));
   }
   return m;
+}
+
+// A_n for a restitution target, once the populations its reference diameter may come from have
+// passed their own checks (so that a bad population diameter is reported on the population).
+void solve_dissipation(const v1::RestitutionTarget& target, const std::string& path, Material& m) {
+  const double e = within(target.coefficient(), join(path, "coefficient"),
+                          {minimum_restitution(), 1.0, true, false},
+                          " (below, the dissipative Hertz law needs a scaled dissipation beyond " +
+                              format_number(kMaxScaledDissipation) +
+                              ": give normal_dissipation_s instead)");
+  const double speed = positive(target.impact_speed_m_per_s(), join(path, "impact_speed_m_per_s"));
+  const double d = diameter(target.reference_diameter_m(), join(path, "reference_diameter_m"));
+  m.normal_dissipation_s = dissipation_for_restitution(e, equal_spheres(m, d), speed);
 }
 
 // `filled` is the material with its defaults, `given` as the scene wrote it.
@@ -218,10 +255,14 @@ std::string dissipation_derivation(const v1::Material& filled, const v1::Materia
            " kg); restitution_coefficient(A_n) = " + check;
   }
   const bool defaulted = given.dissipation_case() == v1::Material::DISSIPATION_NOT_SET;
-  const double e = restitution_coefficient(
-      m.normal_dissipation_s, equal_spheres(m, reference_diameter_m), paper_impact_speed_m_per_s);
-  return head + (defaulted ? " (Table 1 default)" : " (given)") + "; it gives restitution " +
-         brief(e) + " at " + format_number(paper_impact_speed_m_per_s) +
+  const CollisionPartners pair = equal_spheres(m, reference_diameter_m);
+  const std::string e =
+      scaled_dissipation(m.normal_dissipation_s, pair, paper_impact_speed_m_per_s) >
+              kMaxScaledDissipation
+          ? "below " + brief(minimum_restitution())
+          : brief(restitution_coefficient(m.normal_dissipation_s, pair, paper_impact_speed_m_per_s));
+  return head + (defaulted ? " (Table 1 default)" : " (given)") + "; it gives restitution " + e +
+         " at " + format_number(paper_impact_speed_m_per_s) +
          " m/s between two spheres of d = " + brief(reference_diameter_m * 1e6) + " um";
 }
 
@@ -230,6 +271,10 @@ Domain convert_domain(const v1::Domain& in) {
   d.lower_m = to_vector(in.box().lower_m());
   d.upper_m = to_vector(in.box().upper_m());
   for (int a = 0; a < 3; ++a) {
+    const std::string note = " m (the engine's range of positions)";
+    const Interval range{-limits::kMaxDomainExtentM, limits::kMaxDomainExtentM, true, true};
+    within(d.lower_m[a], std::string("domain.box.lower_m.") + axis_names[a], range, note);
+    within(d.upper_m[a], std::string("domain.box.upper_m.") + axis_names[a], range, note);
     if (!(d.upper_m[a] > d.lower_m[a])) {
       reject(std::string("domain.box.upper_m.") + axis_names[a],
              "must be > domain.box.lower_m." + std::string(axis_names[a]) + " (" +
@@ -272,8 +317,9 @@ Box convert_region(const v1::Box& in, const std::string& path, const Domain& dom
 
 class Resolver {
  public:
-  explicit Resolver(const v1::Scene& given)
+  Resolver(const v1::Scene& given, const ResolveOptions& options)
       : given_(given),
+        options_(options),
         scene_(internal::with_defaults(given)),
         materials_("material", "materials"),
         populations_("population", "populations") {}
@@ -284,25 +330,175 @@ class Resolver {
     c.domain = convert_domain(scene_.domain());
     convert_materials(c);
     convert_populations(c);
+    solve_dissipations(c);
     describe_materials(c, out.derivations);
     convert_models(c, out.derivations);
     check_periodic_lengths(c);
     convert_planes(c);
     convert_blade(c);
     convert_insertions(c);
+    check_scene_size(c);
     c.gravity_m_per_s2 = to_vector(scene_.gravity_m_per_s2());
     convert_time(c);
+    check_explicit_overlaps(c);
     convert_heat(c);
     if (c.heat) describe_heat(c, out.derivations);
+    const double dt_s = check_time_step(c, out.warnings);
     out.output.snapshot_interval_s =
-        positive(scene_.output().snapshot_interval_s(), "output.snapshot_interval_s");
+        output_interval(scene_.output().snapshot_interval_s(), "output.snapshot_interval_s", c,
+                        dt_s, limits::kMaxSnapshots);
     out.output.series_interval_s =
-        positive(scene_.output().series_interval_s(), "output.series_interval_s");
+        output_interval(scene_.output().series_interval_s(), "output.series_interval_s", c, dt_s,
+                        limits::kMaxSeriesRows);
     describe_time_step(c, out.derivations);
     return out;
   }
 
  private:
+  // Explicit spheres that overlap beyond the overlap guard would fail the run at its first step:
+  // refused here, naming both. Pairs are found on a hash grid of cells one largest diameter wide,
+  // across periodic faces by the minimum image. Clumps are left to the engine's guard (their
+  // bounding spheres may overlap while their spheres do not).
+  void check_explicit_overlaps(const SimulationConfig& c) const {
+    struct Listed {
+      Vector3 position_m;
+      double radius_m;
+      std::string path;
+    };
+    std::vector<Listed> spheres;
+    double largest_m = 0.0;
+    for (std::size_t i = 0; i < c.insertions.size(); ++i) {
+      const auto* list = std::get_if<ExplicitInsertion>(&c.insertions[i]);
+      if (list == nullptr) continue;
+      for (std::size_t k = 0; k < list->particles.size(); ++k) {
+        const ExplicitParticle& p = list->particles[k];
+        if (c.populations[static_cast<std::size_t>(p.population)].clumps()) continue;
+        spheres.push_back({p.position_m, p.radius_m,
+                           join(join(indexed("insertions", i), "explicit_list"),
+                                indexed("particles", k))});
+        largest_m = std::max(largest_m, 2.0 * p.radius_m);
+      }
+    }
+    if (spheres.size() < 2) return;
+    const Vector3 length = c.domain.upper_m - c.domain.lower_m;
+    const bool periodic[3] = {c.domain.periodic_x, c.domain.periodic_y, false};
+    std::array<std::int64_t, 3> dims{};
+    for (int a = 0; a < 3; ++a)
+      dims[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>(length[a] / largest_m));
+    auto cell_of = [&](const Vector3& x) {
+      std::array<std::int64_t, 3> cell{};
+      for (int a = 0; a < 3; ++a) {
+        cell[a] = std::clamp<std::int64_t>(
+            static_cast<std::int64_t>((x[a] - c.domain.lower_m[a]) / length[a] * dims[a]), 0,
+            dims[a] - 1);
+      }
+      return cell;
+    };
+    std::map<std::array<std::int64_t, 3>, std::vector<std::size_t>> grid;
+    for (std::size_t i = 0; i < spheres.size(); ++i) grid[cell_of(spheres[i].position_m)].push_back(i);
+    const double bound = c.guards.max_overlap_ratio;
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+      const std::array<std::int64_t, 3> here = cell_of(spheres[i].position_m);
+      std::vector<std::array<std::int64_t, 3>> visited;
+      for (int dz = -1; dz <= 1; ++dz) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            std::array<std::int64_t, 3> other{here[0] + dx, here[1] + dy, here[2] + dz};
+            bool inside = true;
+            for (int a = 0; a < 3; ++a) {
+              if (periodic[a]) other[a] = ((other[a] % dims[a]) + dims[a]) % dims[a];
+              inside = inside && other[a] >= 0 && other[a] < dims[a];
+            }
+            if (!inside || std::find(visited.begin(), visited.end(), other) != visited.end())
+              continue;
+            visited.push_back(other);
+            const auto found = grid.find(other);
+            if (found == grid.end()) continue;
+            for (const std::size_t j : found->second) {
+              if (j >= i) continue;
+              Vector3 separation = spheres[i].position_m - spheres[j].position_m;
+              for (int a = 0; a < 3; ++a) {
+                if (periodic[a]) separation[a] -= length[a] * std::round(separation[a] / length[a]);
+              }
+              const double overlap_m =
+                  spheres[i].radius_m + spheres[j].radius_m - separation.norm();
+              const double ratio = overlap_m / std::min(spheres[i].radius_m, spheres[j].radius_m);
+              if (ratio > bound) {
+                reject(spheres[i].path,
+                       "overlaps " + spheres[j].path + " by " + brief(100.0 * ratio) +
+                           "% of the smaller radius, more than guards.max_overlap_ratio (" +
+                           brief(100.0 * bound) + "%)");
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+
+  void solve_dissipations(SimulationConfig& c) const {
+    for (int i = 0; i < scene_.materials_size(); ++i) {
+      const v1::Material& in = scene_.materials(i);
+      if (!in.has_restitution()) continue;
+      solve_dissipation(in.restitution(), join(indexed("materials", i), "restitution"),
+                        c.materials[static_cast<std::size_t>(i)]);
+    }
+  }
+
+  // Bodies and spheres the insertions will place, before anything is allocated for them.
+  static void check_scene_size(const SimulationConfig& c) {
+    const SceneSize size = estimated_size(c);
+    if (size.bodies > limits::kMaxBodies || size.spheres > limits::kMaxBodies) {
+      reject("insertions", "the insertions would place about " + brief(size.bodies) +
+                               " bodies of " + brief(size.spheres) + " spheres, more than " +
+                               brief(limits::kMaxBodies));
+    }
+  }
+
+  // The step must resolve the shortest contact (the integrator's stable limit, docs/physics.md),
+  // unless the options force it, and the run's step count must fit the step counters; returns dt.
+  double check_time_step(const SimulationConfig& c, std::vector<std::string>& warnings) const {
+    const TimeStepEstimate estimate = estimate_time_step(c);
+    const double dt_s = estimate.dt_s;
+    const double steps_per_contact = estimate.hertz_contact_time_s / dt_s;
+    if (!(steps_per_contact >= kMinStepsPerContact)) {
+      const bool fixed = c.time_step.fixed_dt_s > 0.0;
+      const std::string path = fixed ? "time_step.fixed_dt_s" : "time_step.fraction";
+      const std::string what =
+          "dt = " + brief(dt_s) + " s resolves the Hertz contact time " +
+          brief(estimate.hertz_contact_time_s) + " s (" + estimate.limiting_contact + " at " +
+          brief(c.time_step.max_expected_speed_m_per_s) + " m/s) in " + brief(steps_per_contact) +
+          " steps, fewer than the integrator's stable limit of " +
+          format_number(kMinStepsPerContact) + " (dt <= " +
+          brief(estimate.hertz_contact_time_s / kMinStepsPerContact) + " s)";
+      if (!options_.force_time_step) reject(path, what);
+      warnings.push_back(path + ": " + what + "; forced: collisions may gain energy");
+    }
+    const double steps = c.end_time_s / dt_s;
+    if (!(steps <= limits::kMaxSteps)) {
+      reject("end_time_s",
+             format_number(c.end_time_s) + " s is " + brief(steps) + " steps of dt = " +
+                 brief(dt_s) + " s (" +
+                 (c.time_step.fixed_dt_s > 0.0 ? "time_step.fixed_dt_s" : "the estimate") +
+                 "), more than the " + brief(limits::kMaxSteps) + " (2^53) a run may take");
+    }
+    return dt_s;
+  }
+
+  // At least one time step (output is due at most once per step), and at most `max_outputs` over
+  // the run.
+  static double output_interval(double interval_s, const std::string& path,
+                                const SimulationConfig& c, double dt_s, double max_outputs) {
+    at_least(interval_s, path, dt_s, "the time step");
+    const double outputs = c.end_time_s / interval_s;
+    if (outputs > max_outputs) {
+      reject(path, "gives " + brief(outputs) + " outputs over end_time_s = " +
+                       format_number(c.end_time_s) + " s, more than " + brief(max_outputs) +
+                       "; must be >= " + format_number(c.end_time_s / max_outputs) + " s");
+    }
+    return interval_s;
+  }
+
   void convert_materials(SimulationConfig& c) {
     c.materials.clear();
     for (int i = 0; i < scene_.materials_size(); ++i) {
@@ -321,10 +517,11 @@ class Resolver {
       Population p;
       p.name = in.name();
       p.material = materials_.find(in.material(), join(path, "material"));
-      p.diameter_min_m = positive(in.diameter_min_m(), join(path, "diameter_min_m"));
-      p.diameter_max_m = at_least(in.diameter_max_m(), join(path, "diameter_max_m"),
-                                  p.diameter_min_m, "diameter_min_m");
-      p.temperature_k = positive(in.temperature_k(), join(path, "temperature_k"));
+      p.diameter_min_m = diameter(in.diameter_min_m(), join(path, "diameter_min_m"));
+      p.diameter_max_m = diameter(at_least(in.diameter_max_m(), join(path, "diameter_max_m"),
+                                           p.diameter_min_m, "diameter_min_m"),
+                                  join(path, "diameter_max_m"));
+      p.temperature_k = temperature(in.temperature_k(), join(path, "temperature_k"));
       convert_shapes(in, path, p);
       largest_diameter_m_ = std::max(largest_diameter_m_, p.diameter_max_m);
       c.populations.push_back(p);
@@ -399,6 +596,11 @@ class Resolver {
                    " m, which periodic contacts need");
       }
     }
+    // Listed pairs per sphere grow with the cube of (diameter + skin).
+    c.skin_m = within(c.skin_m, "skin_m",
+                      {0.0, limits::kMaxSkinDiameters * largest_diameter_m_, false, true},
+                      " (up to " + format_number(limits::kMaxSkinDiameters) +
+                          " x the largest diameter)");
   }
 
   void convert_planes(SimulationConfig& c) {
@@ -413,7 +615,7 @@ class Resolver {
                                          " (inside the domain)"));
       substrate.normal = Vector3::UnitZ();
       substrate.material = materials_.find(in.material(), "substrate.material");
-      substrate.temperature_k = positive(in.temperature_k(), "substrate.temperature_k");
+      substrate.temperature_k = temperature(in.temperature_k(), "substrate.temperature_k");
       c.planes.push_back(substrate);
     }
     for (int i = 0; i < scene_.walls_size(); ++i) {
@@ -437,7 +639,7 @@ class Resolver {
       if (!(normal.norm() > 0.0)) reject(join(path, "normal"), "must not be zero");
       wall.normal = normal.normalized();
       wall.material = materials_.find(in.material(), join(path, "material"));
-      wall.temperature_k = positive(in.temperature_k(), join(path, "temperature_k"));
+      wall.temperature_k = temperature(in.temperature_k(), join(path, "temperature_k"));
       c.planes.push_back(wall);
     }
   }
@@ -447,13 +649,26 @@ class Resolver {
     const v1::Blade& in = scene_.blade();
     Blade b;
     b.material = materials_.find(in.material(), "blade.material");
-    b.temperature_k = positive(in.temperature_k(), "blade.temperature_k");
+    b.temperature_k = temperature(in.temperature_k(), "blade.temperature_k");
     b.gap_m = positive(in.gap_m(), "blade.gap_m");
     b.thickness_m = positive(in.thickness_m(), "blade.thickness_m");
+    // Defaults derived from a field the user set are reported on that field.
+    const bool height_given = given_.blade().has_height_m();
+    if (!height_given && !(in.height_m() > 0.0)) {
+      reject("blade.gap_m", "puts the blade's lower edge at or above the domain's top (" +
+                                format_number(c.domain.upper_m.z()) +
+                                " m), where the default height_m would be " +
+                                format_number(in.height_m()) + " m");
+    }
     b.height_m = positive(in.height_m(), "blade.height_m");
     b.start_x_m = in.start_x_m();
     b.speed_m_per_s = non_negative(in.speed_m_per_s(), "blade.speed_m_per_s");
     b.start_time_s = non_negative(in.start_time_s(), "blade.start_time_s");
+    if (!given_.blade().has_stop_x_m() && !(in.stop_x_m() >= b.start_x_m)) {
+      reject("blade.start_x_m", "must be <= the default stop_x_m, the domain's upper x (" +
+                                    format_number(in.stop_x_m()) + "), got " +
+                                    format_number(b.start_x_m));
+    }
     b.stop_x_m = at_least(in.stop_x_m(), "blade.stop_x_m", b.start_x_m, "blade.start_x_m");
     c.blade = b;
   }
@@ -487,6 +702,8 @@ class Resolver {
     r.target_volume_m3 = positive(in.target_volume_m3(), join(path, "target_volume_m3"));
     double total = 0.0;
     double largest_m = 0.0;
+    // Each body placed picks its share among all of them.
+    at_most_entries(in.shares_size(), limits::kMaxPopulations, join(path, "shares"));
     for (int s = 0; s < in.shares_size(); ++s) {
       const std::string share_path = join(path, indexed("shares", s));
       const int population =
@@ -502,7 +719,8 @@ class Resolver {
     r.region = convert_region(in.region(), join(path, "region"), c.domain, largest_m,
                               "the largest (bounding) diameter inserted");
     r.seed = in.seed();
-    r.max_attempts = at_least_one(in.max_attempts(), join(path, "max_attempts"));
+    r.max_attempts =
+        count_in(in.max_attempts(), join(path, "max_attempts"), 1, limits::kMaxInsertionAttempts);
     return r;
   }
 
@@ -521,6 +739,15 @@ class Resolver {
     l.seed = in.seed();
     l.region = convert_region(in.region(), join(path, "region"), c.domain, l.spacing_m,
                               "spacing_m (one site)");
+    // The sites are counted per axis in int: each axis is bounded on its own, whatever max_count.
+    for (int a = 0; a < 3; ++a) {
+      const double sites = (l.region.upper_m[a] - l.region.lower_m[a]) / l.spacing_m;
+      if (sites > limits::kMaxBodies) {
+        reject(join(path, "spacing_m"), "gives " + brief(sites) + " sites along " +
+                                            axis_names[a] + ", more than " +
+                                            brief(limits::kMaxBodies));
+      }
+    }
     return l;
   }
 
@@ -542,7 +769,7 @@ class Resolver {
       require_inside(out.position_m, c.domain, join(particle_path, "position_m"));
       out.velocity_m_per_s = to_vector(p.velocity_m_per_s());
       out.angular_velocity_rad_per_s = to_vector(p.angular_velocity_rad_per_s());
-      out.temperature_k = positive(p.temperature_k(), join(particle_path, "temperature_k"));
+      out.temperature_k = temperature(p.temperature_k(), join(particle_path, "temperature_k"));
       if (population.clumps()) {
         out.shape = p.shape();
         if (out.shape < 0 || out.shape >= static_cast<int>(population.shapes.size())) {
@@ -576,10 +803,18 @@ class Resolver {
         positive(t.max_expected_speed_m_per_s(), "time_step.max_expected_speed_m_per_s");
     c.end_time_s = positive(scene_.end_time_s(), "end_time_s");
     const v1::Guards& g = scene_.guards();
-    c.guards.max_overlap_ratio = positive(g.max_overlap_ratio(), "guards.max_overlap_ratio");
+    c.guards.max_overlap_ratio =
+        within(g.max_overlap_ratio(), "guards.max_overlap_ratio", {0.0, 1.0, false, true});
     c.guards.max_speed_m_per_s = positive(g.max_speed_m_per_s(), "guards.max_speed_m_per_s");
-    c.guards.check_interval_steps =
-        at_least_one(g.check_interval_steps(), "guards.check_interval_steps");
+    c.guards.check_interval_steps = count_in(g.check_interval_steps(),
+                                             "guards.check_interval_steps", 1,
+                                             limits::kMaxIntervalSteps);
+    // A blade faster than the blow-up speed would trip the speed guard on every body it pushes.
+    if (c.blade && c.blade->speed_m_per_s > c.guards.max_speed_m_per_s) {
+      reject("blade.speed_m_per_s", "must be <= guards.max_speed_m_per_s (" +
+                                        format_number(c.guards.max_speed_m_per_s) + "), got " +
+                                        format_number(c.blade->speed_m_per_s));
+    }
   }
 
   void convert_heat(SimulationConfig& c) const {
@@ -590,7 +825,8 @@ class Resolver {
     h.radiation = in.radiation();
     h.convection = in.convection();
     h.latent_heat = in.latent_heat();
-    h.ambient_temperature_k = positive(in.ambient_temperature_k(), "heat.ambient_temperature_k");
+    h.ambient_temperature_k =
+        temperature(in.ambient_temperature_k(), "heat.ambient_temperature_k");
     h.reference_diameter_m = within(in.reference_diameter_m(), "heat.reference_diameter_m",
                                     {0.0, 2.0 * largest_diameter_m_, false, true},
                                     " (up to twice the largest diameter)");
@@ -601,8 +837,8 @@ class Resolver {
     // The list and the update cadence count steps: bounded so that no counter can overflow and a
     // stale list cannot outlive a run.
     h.radiation_list_interval =
-        count_in(in.radiation_list_interval(), "heat.radiation_list_interval", 0, kMaxHeatInterval);
-    h.interval_steps = count_in(in.interval_steps(), "heat.interval_steps", 1, kMaxHeatInterval);
+        count_in(in.radiation_list_interval(), "heat.radiation_list_interval", 0, limits::kMaxIntervalSteps);
+    h.interval_steps = count_in(in.interval_steps(), "heat.interval_steps", 1, limits::kMaxIntervalSteps);
     if (h.radiation) {
       const double reach_m =
           (h.radiation_cutoff_diameters + h.radiation_skin_diameters) * h.reference_diameter_m;
@@ -628,7 +864,7 @@ class Resolver {
                                      {0.0, 1.0, false, true});
     rule.check_interval_steps = count_in(
         f.check_interval_steps(), "heat.frozen_mechanics.check_interval_steps", 1,
-        kMaxHeatInterval);
+        limits::kMaxIntervalSteps);
     rule.modulus_change = within(f.modulus_change(), "heat.frozen_mechanics.modulus_change",
                                  {0.0, 1.0, false, true});
     rule.thermal_step_fraction =
@@ -682,6 +918,7 @@ class Resolver {
   }
 
   const v1::Scene& given_;
+  const ResolveOptions options_;
   const v1::Scene scene_;
   NameTable materials_;
   NameTable populations_;
@@ -690,9 +927,10 @@ class Resolver {
 
 }  // namespace
 
-ResolvedScene resolve_scene(const v1::Scene& scene) {
+ResolvedScene resolve_scene(const v1::Scene& scene, const ResolveOptions& options) {
   require_finite(scene, "");
-  return Resolver(scene).run();
+  check_list_lengths(scene);
+  return Resolver(scene, options).run();
 }
 
 }  // namespace powderdem::scene

@@ -1,15 +1,29 @@
 #include "powderdem/collision.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "contact/hertz_normal_kernel.hpp"
 
 namespace powderdem {
 namespace {
 
+// Within the bracket a collision lasts at most ~3.3 scaled units (33,000 steps): the cap only
+// guards against a change to the integrator that would let one never end.
+constexpr long kMaxOdeSteps = 1'000'000;
+// Bisection from a bracket of width 100 to a relative width of 1e-10 takes about 40 halvings; the
+// cap bounds targets near e = 1, whose beta approaches 0 and never meets a relative tolerance.
+constexpr int kMaxBisections = 200;
+
 // x'' = -max(0, x^{3/2} + 3/2 beta sqrt(x) x'), x(0) = 0, x'(0) = 1; returns -x' at separation.
 double scaled_restitution(double beta) {
+  if (!(beta >= 0.0 && beta <= kMaxScaledDissipation)) {
+    throw std::invalid_argument("restitution: scaled dissipation " + std::to_string(beta) +
+                            " outside [0, " + std::to_string(kMaxScaledDissipation) +
+                            "], where the collision ODE is resolved");
+  }
   struct State {
     double x, u;
   };
@@ -23,7 +37,7 @@ double scaled_restitution(double beta) {
   // (against a step twenty times finer), far below any use, and A_n is found in ~25 ms.
   constexpr double h = 1e-4;
   State s{0.0, 1.0};
-  for (long step = 0; step < 100'000'000; ++step) {
+  for (long step = 0; step < kMaxOdeSteps; ++step) {
     const State k1 = derivative(s);
     const State k2 = derivative({s.x + 0.5 * h * k1.x, s.u + 0.5 * h * k1.u});
     const State k3 = derivative({s.x + 0.5 * h * k2.x, s.u + 0.5 * h * k2.u});
@@ -34,7 +48,7 @@ double scaled_restitution(double beta) {
     // (it then stays zero and the speed no longer changes).
     if (s.u < 0.0 && (s.x <= 0.0 || s.x + 1.5 * beta * s.u <= 0.0)) return -s.u;
   }
-  throw std::runtime_error("restitution: collision did not end");
+  throw std::logic_error("restitution: collision did not end");
 }
 
 }  // namespace
@@ -51,15 +65,25 @@ double restitution_coefficient(double dissipation_s, const CollisionPartners& p,
   return scaled_restitution(scaled_dissipation(dissipation_s, p, impact_speed_m_per_s));
 }
 
+double minimum_restitution() {
+  static const double smallest = scaled_restitution(kMaxScaledDissipation);
+  return smallest;
+}
+
 double dissipation_for_restitution(double restitution, const CollisionPartners& p,
                                    double impact_speed_m_per_s) {
-  if (!(restitution > 0.0 && restitution < 1.0)) {
-    throw std::invalid_argument("restitution must lie in (0, 1)");
+  if (!(restitution >= minimum_restitution() && restitution < 1.0)) {
+    throw std::invalid_argument("restitution must lie in [" + std::to_string(minimum_restitution()) +
+                            ", 1): smaller targets need a scaled dissipation beyond " +
+                            std::to_string(kMaxScaledDissipation));
   }
+  // e falls monotonically with beta: the bracket [0, high] doubles from 0.1 until it holds the
+  // target, and never passes the largest resolved beta, where e is at most the target (checked
+  // above).
   double low = 0.0;
   double high = 0.1;
-  while (scaled_restitution(high) > restitution) high *= 2.0;
-  while (high - low > 1e-10 * high) {
+  while (scaled_restitution(high) > restitution) high = std::min(2.0 * high, kMaxScaledDissipation);
+  for (int halving = 0; halving < kMaxBisections && high - low > 1e-10 * high; ++halving) {
     const double mid = 0.5 * (low + high);
     (scaled_restitution(mid) > restitution ? low : high) = mid;
   }

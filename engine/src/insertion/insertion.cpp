@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/grid_dims.hpp"
 #include "geometry/periodic_box.hpp"
 #include "insertion/random.hpp"
 
@@ -48,12 +49,12 @@ NewParticle new_body(const SimulationConfig& config, int population_index, const
 // A uniform grid over the domain for overlap checks during random insertion.
 class OccupancyGrid {
  public:
-  OccupancyGrid(const PeriodicBox& box, double cell_m, const std::vector<NewParticle>& placed)
+  OccupancyGrid(const PeriodicBox& box, double cell_m, double capacity,
+                const std::vector<NewParticle>& placed)
       : box_(box), placed_(placed) {
-    for (int axis = 0; axis < 3; ++axis) {
-      dims_[axis] = std::clamp(static_cast<int>(std::floor(box.length()[axis] / cell_m)), 1, 2048);
-      width_[axis] = box.length()[axis] / dims_[axis];
-    }
+    dims_ = grid_dims(box.length(), cell_m, kMaxInsertionCellsPerAxis,
+                      max_insertion_grid_cells(capacity));
+    for (int axis = 0; axis < 3; ++axis) width_[axis] = box.length()[axis] / dims_[axis];
     cells_.resize(static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2]);
     for (std::size_t i = 0; i < placed.size(); ++i) add(static_cast<int>(i));
   }
@@ -131,7 +132,7 @@ InsertionReport::Entry insert_random_box(const SimulationConfig& config,
   double largest = 0.0;  // bounding diameter: a sphere's own
   for (const Population& p : config.populations)
     largest = std::max(largest, p.bounding_diameter_max_m());
-  OccupancyGrid grid(box, largest, placed);
+  OccupancyGrid grid(box, largest, random_box_capacity(config, spec, placed.size()), placed);
   Random random(spec.seed);
 
   std::vector<double> volume(spec.shares.size(), 0.0);

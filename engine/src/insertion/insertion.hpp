@@ -1,4 +1,5 @@
 #pragma once
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,16 @@ struct NewParticle {
   double bounding_radius_m = 0;  // the clump's farthest surface point from its centre
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
 };
+
+// The bodies a random insertion's overlap grid may have to hold: those placed before it and at
+// most as many as fit its target volume at the smallest diameter (or its attempts). The grid has
+// at most a few cells per body, so its memory follows the particles, not the domain.
+double random_box_capacity(const SimulationConfig& config, const RandomBoxInsertion& spec,
+                           double placed_before);
+constexpr int kMaxInsertionCellsPerAxis = 2048;
+inline double max_insertion_grid_cells(double capacity) {
+  return std::max(4096.0, 2.0 * capacity);
+}
 
 // Runs every insertion of the scene in order. Random-box insertion also avoids the particles
 // placed by the insertions before it.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/grid_dims.hpp"
 #include "core/parallel_for.hpp"
 
 namespace powderdem::neighbor {
@@ -114,11 +115,10 @@ void CellList::find_pairs(const PairQuery& q, SpherePairs& out) {
   if (n == 0) return;
   const double reach = 2.0 * q.radius_m.maxCoeff() + q.margin_m;
   lower_ = q.box.lower();
+  dims_ = grid_dims(q.box.length(), reach, kMaxCellsPerAxis, max_cells(n));
   for (int axis = 0; axis < 3; ++axis) {
     periodic_[axis] = q.box.periodic(axis);
-    const double length = q.box.length()[axis];
-    dims_[axis] = std::clamp(static_cast<int>(std::floor(length / reach)), 1, 1 << 10);
-    width_[axis] = length / dims_[axis];
+    width_[axis] = q.box.length()[axis] / dims_[axis];
   }
   const int cells = dims_[0] * dims_[1] * dims_[2];
   bin(q, q.threads);

@@ -4,6 +4,7 @@
 // query.threads threads and list the pairs in the same order for any count: cell by cell in
 // traversal order, each thread searching a contiguous run of cells into its own buffer.
 
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -13,6 +14,12 @@ namespace powderdem::neighbor {
 
 class CellList {
  public:
+  // The grid's bounds: per axis, and in all a fixed floor or a few cells per sphere, so that a
+  // sparse box gets wide cells rather than memory in proportion to its volume. Every scene the
+  // regression records were taken with stays below both (its grid is unchanged).
+  static constexpr int kMaxCellsPerAxis = 1 << 10;
+  static double max_cells(double spheres) { return std::max(double{1 << 20}, 8.0 * spheres); }
+
   // Positions may lie outside the box along its periodic axes (spheres of clumps whose centres
   // were wrapped): they are binned by their image inside it.
   void find_pairs(const PairQuery& query, SpherePairs& out);

@@ -42,6 +42,8 @@ namespace {
 
 // The explicit update is split once dt x (largest rate) exceeds this (stability needs <= 1).
 constexpr double kThermalStabilityMargin = 0.5;
+// An update that would need more parts than this fails the run instead of stalling it.
+constexpr double kMaxThermalParts = 1e4;
 
 }  // namespace
 
@@ -361,8 +363,16 @@ void Simulation::Impl::heat_update(double step_s) {
   h.max_rate_per_s = n > 0 ? h.body_rate_per_s.maxCoeff() : 0.0;
   // Explicit Euler is stable while dt x (largest rate) <= 1 (Gershgorin on the conductance
   // matrix); past half of that, the update is split into equal sub-steps on the same network.
-  const auto parts = static_cast<std::int64_t>(
-      std::max(1.0, std::ceil(step_s * h.max_rate_per_s / kThermalStabilityMargin)));
+  const double needed = std::max(1.0, std::ceil(step_s * h.max_rate_per_s / kThermalStabilityMargin));
+  if (!(needed <= kMaxThermalParts)) {
+    std::ostringstream what;
+    what << "the thermal update needs " << needed << " sub-steps (more than " << kMaxThermalParts
+         << "): heat flows at " << h.max_rate_per_s
+         << " /s are far too fast for the update's step of " << step_s
+         << " s (heat.interval_steps, or a heat capacity or conductivity out of proportion)";
+    fail(what.str(), -1);
+  }
+  const auto parts = static_cast<std::int64_t>(needed);
   const double part_s = step_s / static_cast<double>(parts);
   for (std::int64_t part = 0; part < parts; ++part) {
     if (part > 0) flows();
@@ -472,7 +482,7 @@ std::int64_t Simulation::Impl::frozen_update_interval() const {
   double step_s = rule.max_thermal_step_s;
   if (heat->max_rate_per_s > 0.0)
     step_s = std::min(step_s, rule.thermal_step_fraction / heat->max_rate_per_s);
-  return std::max<std::int64_t>(1, static_cast<std::int64_t>(step_s / dt_s));
+  return static_cast<std::int64_t>(std::clamp(std::floor(step_s / dt_s), 1.0, 1e15));
 }
 
 bool Simulation::Impl::thermal_softening_moved() const {

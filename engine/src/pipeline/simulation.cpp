@@ -141,6 +141,7 @@ void Simulation::Impl::start() {
   reduce_contacts(false);
   check_overlap();
   if (heat) heat->books.initial_content_j = heat_content_j();
+  arm_energy_guard();
 }
 
 // ------------------------------------------------------------------ Simulation
@@ -153,6 +154,7 @@ Simulation::Simulation(SimulationConfig config) : impl_(std::make_unique<Impl>(s
 Simulation::Simulation(SimulationConfig config, const StateArchive& state)
     : impl_(std::make_unique<Impl>(std::move(config))) {
   impl_->restore(state);
+  impl_->arm_energy_guard();
 }
 
 Simulation::~Simulation() = default;
@@ -285,6 +287,7 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
   if (blade_reshaped || impl_->skin_m != skin_before || impl_->adhesion_reach_m != reach_before) {
     impl_->lists_stale = true;
   }
+  impl_->arm_energy_guard();  // gravity, moduli or damping may have changed the energy's books
 }
 
 StateArchive Simulation::save_state() const { return impl_->save(); }

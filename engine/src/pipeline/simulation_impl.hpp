@@ -105,6 +105,14 @@ struct Simulation::Impl {
   std::vector<StageTime> profile;
   std::string failure;
   std::int64_t failure_body = -1;
+  // The energy guard's reference (check_energy): taken when the guard arms, again whenever
+  // energy may have entered (a blade's run, a parameter change); unarmed while energy enters.
+  struct EnergyReference {
+    bool armed = false;
+    double mechanical_energy_j = 0.0;  // kinetic + gravitational potential at arming
+    double scale_j = 0.0;  // max(kinetic energy at arming, sum m |g| d, sum m v_expected^2 / 2)
+  };
+  EnergyReference energy_reference;
 
   explicit Impl(SimulationConfig c) : config(std::move(c)) { derive_parameters(); }
 
@@ -125,6 +133,10 @@ struct Simulation::Impl {
   void advance_clock();
   void check_overlap();
   void check_state();
+  bool energy_enters() const;  // the blade moves, softening follows temperatures, g is periodic
+  double mechanical_energy_j() const;
+  void arm_energy_guard();
+  void check_energy();
 
   void gather();  // every sphere's position and velocity from its body
   void gather_body(std::int64_t i);

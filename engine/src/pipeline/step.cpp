@@ -10,6 +10,16 @@
 #include "powderdem/parallel.hpp"
 
 namespace powderdem {
+namespace {
+
+// A body leaving the domain faster than this many times the speed the scene expects fails the run
+// (docs/physics.md, "Stability guards").
+constexpr double kEscapeSpeedFactor = 10.0;
+// Kinetic plus gravitational energy may not grow by more than this many times its scale where
+// nothing feeds energy in.
+constexpr double kEnergyGrowthFactor = 1.0;
+
+}  // namespace
 
 // The step as an ordered list of stages. A new stage (a thermal update, an analysis) is one entry
 // here and one member function; a scene leaves out the stages of models it does not use.
@@ -160,9 +170,22 @@ void Simulation::Impl::remove_escaped() {
   if (first_leaving >= n) return;
   std::vector<std::int32_t> kept(first_leaving);
   std::iota(kept.begin(), kept.end(), 0);
+  // Powder leaves at about the speeds the scene expects; a body flung out far faster was thrown
+  // by an instability, and removing it would hide the blow-up.
+  const double expected = std::max(config.time_step.max_expected_speed_m_per_s,
+                                   config.blade ? config.blade->speed_m_per_s : 0.0);
   bool past_end = false;
   for (Eigen::Index i = first_leaving; i < n; ++i) {
     if (escaped(i, past_end)) {
+      const double speed = bodies.velocity_m_per_s.col(i).norm();
+      if (speed > kEscapeSpeedFactor * expected) {
+        std::ostringstream what;
+        what << "left the domain at " << speed << " m/s, more than " << kEscapeSpeedFactor
+             << " x the expected speed of " << expected
+             << " m/s (time_step.max_expected_speed_m_per_s, the blade's speed): an instability "
+                "threw it out";
+        fail(what.str(), bodies.id[i]);
+      }
       ++(past_end ? removed_past_end : removed_outside);
       if (heat) heat->books.removed_heat_j += body_heat_content_j(i);
     } else {
@@ -213,7 +236,76 @@ void Simulation::Impl::check_overlap() {
   }
 }
 
+bool Simulation::Impl::energy_enters() const {
+  if (blade && blade->started(time_s) && !blade->stopped()) return true;
+  if (heat && config.models.thermal_softening) return true;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (box.periodic(axis) && config.gravity_m_per_s2[axis] != 0.0) return true;
+  }
+  return false;
+}
+
+double Simulation::Impl::mechanical_energy_j() const {
+  double energy_j = 0.0;
+  for (Eigen::Index i = 0; i < bodies.size(); ++i) {
+    energy_j += kinetic_energy_j(bodies, i) -
+                bodies.mass_kg[i] * config.gravity_m_per_s2.dot(bodies.position_m.col(i));
+  }
+  return energy_j;
+}
+
+void Simulation::Impl::arm_energy_guard() {
+  energy_reference = EnergyReference{};
+  if (energy_enters()) return;
+  // What the scene may legitimately turn into kinetic energy: what it has, a fall of one diameter
+  // for every body, and every body at the speed the scene expects (elastic energy stored in
+  // initial overlaps, adhesion's snap-in). Growth beyond all of them is the integrator's doing.
+  const double g = config.gravity_m_per_s2.norm();
+  const double expected_speed = config.time_step.max_expected_speed_m_per_s;
+  double kinetic_j = 0.0;
+  double lift_j = 0.0;
+  double expected_j = 0.0;
+  for (Eigen::Index i = 0; i < bodies.size(); ++i) {
+    kinetic_j += kinetic_energy_j(bodies, i);
+    lift_j += bodies.mass_kg[i] * g * 2.0 * bodies.equivalent_radius_m[i];
+    expected_j += 0.5 * bodies.mass_kg[i] * expected_speed * expected_speed;
+  }
+  energy_reference.scale_j = std::max({kinetic_j, lift_j, expected_j});
+  energy_reference.armed = energy_reference.scale_j > 0.0;
+  energy_reference.mechanical_energy_j = mechanical_energy_j();
+}
+
+// Where nothing feeds energy in, contacts and walls only dissipate: kinetic plus gravitational
+// energy can only fall. Growth by more than kEnergyGrowthFactor x its scale is an instability.
+void Simulation::Impl::check_energy() {
+  if (energy_enters()) {
+    energy_reference.armed = false;
+    return;
+  }
+  if (!energy_reference.armed) {
+    arm_energy_guard();
+    return;
+  }
+  const double growth_j = mechanical_energy_j() - energy_reference.mechanical_energy_j;
+  if (growth_j > kEnergyGrowthFactor * energy_reference.scale_j) {
+    std::ostringstream what;
+    what << "kinetic + gravitational energy grew by " << growth_j << " J, more than "
+         << kEnergyGrowthFactor << " x its scale of " << energy_reference.scale_j
+         << " J (the largest of the kinetic energy when the guard armed, sum m |g| d and sum m v^2 / "
+            "2 at time_step.max_expected_speed_m_per_s), with nothing feeding energy in: the time "
+            "step is too large for the contacts (time_step.fixed_dt_s)";
+    std::int64_t fastest = 0;
+    for (Eigen::Index i = 1; i < bodies.size(); ++i) {
+      if (bodies.velocity_m_per_s.col(i).squaredNorm() >
+          bodies.velocity_m_per_s.col(fastest).squaredNorm())
+        fastest = i;
+    }
+    fail(what.str(), bodies.size() > 0 ? bodies.id[fastest] : -1);
+  }
+}
+
 void Simulation::Impl::check_state() {
+  check_energy();
   const double limit = config.guards.max_speed_m_per_s;
   for (Eigen::Index i = 0; i < bodies.size(); ++i) {
     if (!bodies.position_m.col(i).allFinite() || !bodies.velocity_m_per_s.col(i).allFinite() ||

@@ -81,6 +81,30 @@ TEST(DissipationForRestitution, InvertsRestitutionCoefficient) {
   EXPECT_THROW(dissipation_for_restitution(0.0, p, kSpeed), std::invalid_argument);
 }
 
+// The solve is bounded: bisection in the bracket beta in [0, kMaxScaledDissipation], where the
+// ODE is resolved; the smallest target it reaches round-trips, smaller ones are refused at once.
+TEST(DissipationForRestitution, ReachesDownToTheSmallestResolvedRestitution) {
+  const CollisionPartners p = test::sphere_pair(1.0);
+  EXPECT_TRUE(relatively_near(minimum_restitution(), 3.085e-4, 1e-3)) << minimum_restitution();
+  const double a_n = dissipation_for_restitution(minimum_restitution(), p, kSpeed);
+  EXPECT_TRUE(relatively_near(scaled_dissipation(a_n, p, kSpeed), kMaxScaledDissipation, 1e-8));
+  const double e = 2.0 * minimum_restitution();
+  EXPECT_TRUE(
+      relatively_near(restitution_coefficient(dissipation_for_restitution(e, p, kSpeed), p, kSpeed),
+                      e, 1e-6));
+  EXPECT_THROW(dissipation_for_restitution(0.5 * minimum_restitution(), p, kSpeed),
+               std::invalid_argument);
+  EXPECT_THROW(dissipation_for_restitution(1e-300, p, kSpeed), std::invalid_argument);
+}
+
+TEST(RestitutionCoefficient, RefusesDissipationBeyondTheResolvedRange) {
+  EXPECT_THROW(restitution_coefficient(dissipation_for_beta(2.0 * kMaxScaledDissipation),
+                                       test::sphere_pair(1.0), kSpeed),
+               std::invalid_argument);
+  EXPECT_THROW(restitution_coefficient(1e300, test::sphere_pair(1.0), kSpeed),
+               std::invalid_argument);
+}
+
 TEST(HertzContactTime, MatchesTheAnalyticDuration) {
   for (const CollisionPartners& p :
        {test::sphere_pair(1.0), test::sphere_wall(1.0), test::sphere_pair(0.01)}) {

@@ -246,7 +246,8 @@ TEST(ResolveScene, BoundaryValuesThatAreAllowed) {
            {"insertions[2].explicit_list.particles[0].radius_m", "15e-6"},
            {"domain.removal_x_m", "1e-3"}}) {
     set_scene_field_text(scene, path, text);
-    EXPECT_NO_THROW(resolve_scene(scene)) << path << " = " << text;
+    // A fraction of 1 resolves the PA12 contact in 3.3 steps, below the stable limit: forced.
+    EXPECT_NO_THROW(resolve_scene(scene, {.force_time_step = true})) << path << " = " << text;
   }
 }
 
@@ -364,7 +365,7 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{{{"blade.stop_x_m", "1e-4"}}, "blade.stop_x_m"},
         InvalidCase{{{"blade.height_m", "0"}}, "blade.height_m"},
         InvalidCase{{{"blade.gap_m", "2e-3"}},
-                    "blade.height_m"},  // the default height turns negative
+                    "blade.gap_m"},  // the default height would turn negative
         InvalidCase{{{"blade.material", "x"}}, "blade.material"},
         InvalidCase{{{"blade.temperature_k", "0"}}, "blade.temperature_k"},
         InvalidCase{{{"blade.start_time_s", "-1"}}, "blade.start_time_s"},

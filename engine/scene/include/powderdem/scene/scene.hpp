@@ -32,11 +32,20 @@ struct ResolvedScene {
   // How derived values were obtained (A_n and the restitution it gives, the models chosen, the
   // time step), one line each, for `powderdem validate`.
   std::vector<std::string> derivations;
+  // What was accepted only because ResolveOptions forced it, one line each, for the run's log.
+  std::vector<std::string> warnings;
 };
 
-// Applies the defaults, checks every value and converts. Throws ConfigError naming the field,
-// e.g. "materials[0].poisson_ratio: must be in [0, 0.5), got 0.5".
-ResolvedScene resolve_scene(const v1::Scene& scene);
+struct ResolveOptions {
+  // Accept a time step of fewer than kMinStepsPerContact steps per Hertz contact time (the
+  // integrator's stable limit, docs/physics.md), with a warning instead of a ConfigError.
+  bool force_time_step = false;
+};
+
+// Applies the defaults, checks every value against its rule and the bounds of limits.hpp, and
+// converts. Throws ConfigError naming the field, e.g. "materials[0].poisson_ratio: must be in
+// [0, 0.5), got 0.5".
+ResolvedScene resolve_scene(const v1::Scene& scene, const ResolveOptions& options = {});
 
 // Field paths: proto field names joined by '.', repeated entries indexed: "materials[0].name",
 // "insertions[1].lattice.spacing_m", "gravity_m_per_s2.z".
