@@ -6,6 +6,7 @@
 //   powderdem validate SCENE.json [--set field.path=value]... [--force-time-step]
 //   powderdem shapes ellipsoid|mesh|pa12-library ...   (shapes_command.hpp)
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -215,6 +216,9 @@ int validate(const Arguments& args) {
   return 0;
 }
 
+// Steps between two looks at the progress line, however far the next output is.
+constexpr std::int64_t kProgressSteps = 1000;
+
 class Progress {
  public:
   explicit Progress(bool quiet) : quiet_(quiet) {}
@@ -294,7 +298,8 @@ int run(const Arguments& args) {
     while (!sim.finished()) {
       const std::int64_t to_end = static_cast<std::int64_t>(
           std::ceil((sim.config().end_time_s - sim.time_s()) / sim.dt_s() - 0.5));
-      sim.step(std::max<std::int64_t>(1, std::min(recorder.steps_until_due(sim), to_end)));
+      sim.step(std::clamp<std::int64_t>(std::min(recorder.steps_until_due(sim), to_end), 1,
+                                        kProgressSteps));
       recorder.observe(sim);
       progress.report(sim, false);
     }
