@@ -41,8 +41,9 @@ double restitution(const Case& c, double steps_per_contact, double phase) {
   const CollisionPartners pair = test::sphere_pair(1.0);
   const double dt = hertz_contact_time_s(pair, c.speed_m_per_s) / steps_per_contact;
   test::SceneBuilder scene;
-  scene.models(TangentialModel::kNone, c.adhesion ? AdhesionModel::kJkr : AdhesionModel::kNone,
-               false)
+  scene
+      .models(TangentialModel::kNone, c.adhesion ? AdhesionModel::kJkr : AdhesionModel::kNone,
+              false)
       .dissipation(c.dissipation_s)
       .time_step(dt);
   scene.config().guards.max_overlap_ratio = 1.0;
@@ -57,8 +58,7 @@ double restitution(const Case& c, double steps_per_contact, double phase) {
   bool touched = false;
   for (int step = 0; step < 10'000'000; ++step) {
     sim.step(1);
-    const double gap_now =
-        bodies.position_m(0, 1) - bodies.position_m(0, 0) - 2.0 * r;
+    const double gap_now = bodies.position_m(0, 1) - bodies.position_m(0, 0) - 2.0 * r;
     const bool in_contact = sim.diagnostics().contact_count > 0;
     touched = touched || in_contact;
     if (touched && !in_contact && gap_now > 0.0) return -closing() / c.speed_m_per_s;
@@ -119,9 +119,8 @@ int main() {
         [&](double n) { return over_phases(c, n, converged).mean > converged + 1e-3; });
     const double gains = largest_failing(
         [&](double n) { return over_phases(c, n, converged).largest > converged + 1e-3; });
-    const double inaccurate = largest_failing([&](double n) {
-      return over_phases(c, n, converged).farthest_error > 0.01 * converged;
-    });
+    const double inaccurate = largest_failing(
+        [&](double n) { return over_phases(c, n, converged).farthest_error > 0.01 * converged; });
     std::printf("%-24s %9.5f %14.2f %14.2f %14.2f  ", c.name, converged, mean_gains, gains,
                 inaccurate);
     for (const double n : {2.0, 3.0, 4.0, 6.0, 10.0}) {

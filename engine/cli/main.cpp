@@ -179,7 +179,8 @@ void require_memory(const SceneSize& size) {
 }
 
 scene::ResolvedScene resolve(const v1::Scene& s, const Arguments& args) {
-  scene::ResolvedScene resolved = scene::resolve_scene(s, {.force_time_step = args.force_time_step});
+  scene::ResolvedScene resolved =
+      scene::resolve_scene(s, {.force_time_step = args.force_time_step});
   for (const std::string& warning : resolved.warnings)
     std::fprintf(stderr, "powderdem: warning: %s\n", warning.c_str());
   require_memory(estimated_size(resolved.config));

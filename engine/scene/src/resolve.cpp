@@ -188,9 +188,9 @@ CollisionPartners equal_spheres(const Material& m, double diameter_m) {
 Material convert_material(const v1::Material& in, const std::string& path) {
   Material m;
   m.name = in.name();
-  m.density_kg_per_m3 = within(
-      in.density_kg_per_m3(), join(path, "density_kg_per_m3"),
-      {limits::kMinDensityKgPerM3, limits::kMaxDensityKgPerM3, true, true}, " kg/m^3");
+  m.density_kg_per_m3 =
+      within(in.density_kg_per_m3(), join(path, "density_kg_per_m3"),
+             {limits::kMinDensityKgPerM3, limits::kMaxDensityKgPerM3, true, true}, " kg/m^3");
   m.youngs_modulus_pa = modulus(in.youngs_modulus_pa(), join(path, "youngs_modulus_pa"));
   m.physical_youngs_modulus_pa =
       modulus(in.physical_youngs_modulus_pa(), join(path, "physical_youngs_modulus_pa"));
@@ -224,11 +224,10 @@ Material convert_material(const v1::Material& in, const std::string& path) {
 // A_n for a restitution target, once the populations its reference diameter may come from have
 // passed their own checks (so that a bad population diameter is reported on the population).
 void solve_dissipation(const v1::RestitutionTarget& target, const std::string& path, Material& m) {
-  const double e = within(target.coefficient(), join(path, "coefficient"),
-                          {minimum_restitution(), 1.0, true, false},
-                          " (below, the dissipative Hertz law needs a scaled dissipation beyond " +
-                              format_number(kMaxScaledDissipation) +
-                              ": give normal_dissipation_s instead)");
+  const double e = within(
+      target.coefficient(), join(path, "coefficient"), {minimum_restitution(), 1.0, true, false},
+      " (below, the dissipative Hertz law needs a scaled dissipation beyond " +
+          format_number(kMaxScaledDissipation) + ": give normal_dissipation_s instead)");
   const double speed = positive(target.impact_speed_m_per_s(), join(path, "impact_speed_m_per_s"));
   const double d = diameter(target.reference_diameter_m(), join(path, "reference_diameter_m"));
   m.normal_dissipation_s = dissipation_for_restitution(e, equal_spheres(m, d), speed);
@@ -256,11 +255,11 @@ std::string dissipation_derivation(const v1::Material& filled, const v1::Materia
   }
   const bool defaulted = given.dissipation_case() == v1::Material::DISSIPATION_NOT_SET;
   const CollisionPartners pair = equal_spheres(m, reference_diameter_m);
-  const std::string e =
-      scaled_dissipation(m.normal_dissipation_s, pair, paper_impact_speed_m_per_s) >
-              kMaxScaledDissipation
-          ? "below " + brief(minimum_restitution())
-          : brief(restitution_coefficient(m.normal_dissipation_s, pair, paper_impact_speed_m_per_s));
+  const std::string e = scaled_dissipation(m.normal_dissipation_s, pair,
+                                           paper_impact_speed_m_per_s) > kMaxScaledDissipation
+                            ? "below " + brief(minimum_restitution())
+                            : brief(restitution_coefficient(m.normal_dissipation_s, pair,
+                                                            paper_impact_speed_m_per_s));
   return head + (defaulted ? " (Table 1 default)" : " (given)") + "; it gives restitution " + e +
          " at " + format_number(paper_impact_speed_m_per_s) +
          " m/s between two spheres of d = " + brief(reference_diameter_m * 1e6) + " um";
@@ -373,9 +372,9 @@ class Resolver {
       for (std::size_t k = 0; k < list->particles.size(); ++k) {
         const ExplicitParticle& p = list->particles[k];
         if (c.populations[static_cast<std::size_t>(p.population)].clumps()) continue;
-        spheres.push_back({p.position_m, p.radius_m,
-                           join(join(indexed("insertions", i), "explicit_list"),
-                                indexed("particles", k))});
+        spheres.push_back(
+            {p.position_m, p.radius_m,
+             join(join(indexed("insertions", i), "explicit_list"), indexed("particles", k))});
         largest_m = std::max(largest_m, 2.0 * p.radius_m);
       }
     }
@@ -395,7 +394,8 @@ class Resolver {
       return cell;
     };
     std::map<std::array<std::int64_t, 3>, std::vector<std::size_t>> grid;
-    for (std::size_t i = 0; i < spheres.size(); ++i) grid[cell_of(spheres[i].position_m)].push_back(i);
+    for (std::size_t i = 0; i < spheres.size(); ++i)
+      grid[cell_of(spheres[i].position_m)].push_back(i);
     const double bound = c.guards.max_overlap_ratio;
     for (std::size_t i = 0; i < spheres.size(); ++i) {
       const std::array<std::int64_t, 3> here = cell_of(spheres[i].position_m);
@@ -469,16 +469,16 @@ class Resolver {
           brief(estimate.hertz_contact_time_s) + " s (" + estimate.limiting_contact + " at " +
           brief(c.time_step.max_expected_speed_m_per_s) + " m/s) in " + brief(steps_per_contact) +
           " steps, fewer than the integrator's stable limit of " +
-          format_number(kMinStepsPerContact) + " (dt <= " +
-          brief(estimate.hertz_contact_time_s / kMinStepsPerContact) + " s)";
+          format_number(kMinStepsPerContact) +
+          " (dt <= " + brief(estimate.hertz_contact_time_s / kMinStepsPerContact) + " s)";
       if (!options_.force_time_step) reject(path, what);
       warnings.push_back(path + ": " + what + "; forced: collisions may gain energy");
     }
     const double steps = c.end_time_s / dt_s;
     if (!(steps <= limits::kMaxSteps)) {
       reject("end_time_s",
-             format_number(c.end_time_s) + " s is " + brief(steps) + " steps of dt = " +
-                 brief(dt_s) + " s (" +
+             format_number(c.end_time_s) + " s is " + brief(steps) +
+                 " steps of dt = " + brief(dt_s) + " s (" +
                  (c.time_step.fixed_dt_s > 0.0 ? "time_step.fixed_dt_s" : "the estimate") +
                  "), more than the " + brief(limits::kMaxSteps) + " (2^53) a run may take");
     }
@@ -597,10 +597,9 @@ class Resolver {
       }
     }
     // Listed pairs per sphere grow with the cube of (diameter + skin).
-    c.skin_m = within(c.skin_m, "skin_m",
-                      {0.0, limits::kMaxSkinDiameters * largest_diameter_m_, false, true},
-                      " (up to " + format_number(limits::kMaxSkinDiameters) +
-                          " x the largest diameter)");
+    c.skin_m = within(
+        c.skin_m, "skin_m", {0.0, limits::kMaxSkinDiameters * largest_diameter_m_, false, true},
+        " (up to " + format_number(limits::kMaxSkinDiameters) + " x the largest diameter)");
   }
 
   void convert_planes(SimulationConfig& c) {
@@ -743,9 +742,8 @@ class Resolver {
     for (int a = 0; a < 3; ++a) {
       const double sites = (l.region.upper_m[a] - l.region.lower_m[a]) / l.spacing_m;
       if (sites > limits::kMaxBodies) {
-        reject(join(path, "spacing_m"), "gives " + brief(sites) + " sites along " +
-                                            axis_names[a] + ", more than " +
-                                            brief(limits::kMaxBodies));
+        reject(join(path, "spacing_m"), "gives " + brief(sites) + " sites along " + axis_names[a] +
+                                            ", more than " + brief(limits::kMaxBodies));
       }
     }
     return l;
@@ -806,9 +804,8 @@ class Resolver {
     c.guards.max_overlap_ratio =
         within(g.max_overlap_ratio(), "guards.max_overlap_ratio", {0.0, 1.0, false, true});
     c.guards.max_speed_m_per_s = positive(g.max_speed_m_per_s(), "guards.max_speed_m_per_s");
-    c.guards.check_interval_steps = count_in(g.check_interval_steps(),
-                                             "guards.check_interval_steps", 1,
-                                             limits::kMaxIntervalSteps);
+    c.guards.check_interval_steps = count_in(
+        g.check_interval_steps(), "guards.check_interval_steps", 1, limits::kMaxIntervalSteps);
     // A blade faster than the blow-up speed would trip the speed guard on every body it pushes.
     if (c.blade && c.blade->speed_m_per_s > c.guards.max_speed_m_per_s) {
       reject("blade.speed_m_per_s", "must be <= guards.max_speed_m_per_s (" +
@@ -825,8 +822,7 @@ class Resolver {
     h.radiation = in.radiation();
     h.convection = in.convection();
     h.latent_heat = in.latent_heat();
-    h.ambient_temperature_k =
-        temperature(in.ambient_temperature_k(), "heat.ambient_temperature_k");
+    h.ambient_temperature_k = temperature(in.ambient_temperature_k(), "heat.ambient_temperature_k");
     h.reference_diameter_m = within(in.reference_diameter_m(), "heat.reference_diameter_m",
                                     {0.0, 2.0 * largest_diameter_m_, false, true},
                                     " (up to twice the largest diameter)");
@@ -836,9 +832,10 @@ class Resolver {
                                         "heat.radiation_skin_diameters", {0.0, 2.0, false, true});
     // The list and the update cadence count steps: bounded so that no counter can overflow and a
     // stale list cannot outlive a run.
-    h.radiation_list_interval =
-        count_in(in.radiation_list_interval(), "heat.radiation_list_interval", 0, limits::kMaxIntervalSteps);
-    h.interval_steps = count_in(in.interval_steps(), "heat.interval_steps", 1, limits::kMaxIntervalSteps);
+    h.radiation_list_interval = count_in(
+        in.radiation_list_interval(), "heat.radiation_list_interval", 0, limits::kMaxIntervalSteps);
+    h.interval_steps =
+        count_in(in.interval_steps(), "heat.interval_steps", 1, limits::kMaxIntervalSteps);
     if (h.radiation) {
       const double reach_m =
           (h.radiation_cutoff_diameters + h.radiation_skin_diameters) * h.reference_diameter_m;
@@ -862,9 +859,9 @@ class Resolver {
     rule.displacement_ratio = within(f.displacement_ratio(),
                                      "heat.frozen_mechanics.displacement_ratio",
                                      {0.0, 1.0, false, true});
-    rule.check_interval_steps = count_in(
-        f.check_interval_steps(), "heat.frozen_mechanics.check_interval_steps", 1,
-        limits::kMaxIntervalSteps);
+    rule.check_interval_steps =
+        count_in(f.check_interval_steps(), "heat.frozen_mechanics.check_interval_steps", 1,
+                 limits::kMaxIntervalSteps);
     rule.modulus_change = within(f.modulus_change(), "heat.frozen_mechanics.modulus_change",
                                  {0.0, 1.0, false, true});
     rule.thermal_step_fraction =

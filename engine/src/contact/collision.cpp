@@ -21,8 +21,8 @@ constexpr int kMaxBisections = 200;
 double scaled_restitution(double beta) {
   if (!(beta >= 0.0 && beta <= kMaxScaledDissipation)) {
     throw std::invalid_argument("restitution: scaled dissipation " + std::to_string(beta) +
-                            " outside [0, " + std::to_string(kMaxScaledDissipation) +
-                            "], where the collision ODE is resolved");
+                                " outside [0, " + std::to_string(kMaxScaledDissipation) +
+                                "], where the collision ODE is resolved");
   }
   struct State {
     double x, u;
@@ -73,9 +73,10 @@ double minimum_restitution() {
 double dissipation_for_restitution(double restitution, const CollisionPartners& p,
                                    double impact_speed_m_per_s) {
   if (!(restitution >= minimum_restitution() && restitution < 1.0)) {
-    throw std::invalid_argument("restitution must lie in [" + std::to_string(minimum_restitution()) +
-                            ", 1): smaller targets need a scaled dissipation beyond " +
-                            std::to_string(kMaxScaledDissipation));
+    throw std::invalid_argument("restitution must lie in [" +
+                                std::to_string(minimum_restitution()) +
+                                ", 1): smaller targets need a scaled dissipation beyond " +
+                                std::to_string(kMaxScaledDissipation));
   }
   // e falls monotonically with beta: the bracket [0, high] doubles from 0.1 until it holds the
   // target, and never passes the largest resolved beta, where e is at most the target (checked

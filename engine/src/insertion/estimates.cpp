@@ -42,7 +42,8 @@ double adhesion_reach_m(const SimulationConfig& config, double largest_diameter_
   double softest_pa = std::numeric_limits<double>::infinity();
   for (const Material& m : config.materials) {
     surface_energy = std::max(surface_energy, m.surface_energy_j_per_m2);
-    softest_pa = std::min(softest_pa, m.youngs_modulus_pa / (2.0 * (1.0 - m.poisson_ratio * m.poisson_ratio)));
+    softest_pa = std::min(softest_pa,
+                          m.youngs_modulus_pa / (2.0 * (1.0 - m.poisson_ratio * m.poisson_ratio)));
   }
   if (surface_energy <= 0.0) return 0.0;
   if (config.models.thermal_softening) softest_pa *= config.models.modulus_floor_fraction;
@@ -54,8 +55,9 @@ double adhesion_reach_m(const SimulationConfig& config, double largest_diameter_
 double pairs_per_sphere(const SimulationConfig& config, double largest_diameter_m) {
   constexpr double kDensePairs = 8.0;
   const double skin_m = config.skin_m > 0.0 ? config.skin_m : 0.1 * largest_diameter_m;
-  const double shell = (largest_diameter_m + skin_m + adhesion_reach_m(config, largest_diameter_m)) /
-                       (1.1 * largest_diameter_m);
+  const double shell =
+      (largest_diameter_m + skin_m + adhesion_reach_m(config, largest_diameter_m)) /
+      (1.1 * largest_diameter_m);
   return kDensePairs * std::max(1.0, shell * shell * shell);
 }
 
@@ -91,10 +93,10 @@ SceneSize estimated_size(const SimulationConfig& config) {
   for (const Insertion& insertion : config.insertions) {
     if (const auto* box = std::get_if<RandomBoxInsertion>(&insertion)) {
       const double capacity = random_box_capacity(config, *box, size.bodies);
-      size.insertion_grid_cells = std::max(
-          size.insertion_grid_cells,
-          cells(grid_dims(domain_length(config), largest_bounding_m, kMaxInsertionCellsPerAxis,
-                          max_insertion_grid_cells(capacity))));
+      size.insertion_grid_cells =
+          std::max(size.insertion_grid_cells,
+                   cells(grid_dims(domain_length(config), largest_bounding_m,
+                                   kMaxInsertionCellsPerAxis, max_insertion_grid_cells(capacity))));
       for (const auto& share : box->shares) {
         const Population& p = config.populations[share.population];
         const double volume = units::pi / 6.0 * mean_cube(p.diameter_min_m, p.diameter_max_m);
@@ -115,10 +117,9 @@ SceneSize estimated_size(const SimulationConfig& config) {
   if (largest_diameter_m > 0.0) {
     size.pairs_per_sphere = pairs_per_sphere(config, largest_diameter_m);
     const double skin_m = config.skin_m > 0.0 ? config.skin_m : 0.1 * largest_diameter_m;
-    size.neighbour_grid_cells =
-        cells(grid_dims(domain_length(config), largest_diameter_m + skin_m,
-                        neighbor::CellList::kMaxCellsPerAxis,
-                        neighbor::CellList::max_cells(size.spheres)));
+    size.neighbour_grid_cells = cells(grid_dims(domain_length(config), largest_diameter_m + skin_m,
+                                                neighbor::CellList::kMaxCellsPerAxis,
+                                                neighbor::CellList::max_cells(size.spheres)));
   }
   return size;
 }
@@ -145,10 +146,10 @@ double estimated_memory_bytes(const SceneSize& size) {
   const double pairs = size.spheres * size.pairs_per_sphere;
   const double grids = size.insertion_grid_cells * kInsertionCellBytes + size.bodies * 4.0 +
                        size.neighbour_grid_cells * kNeighbourCellBytes * (size.heat ? 2.0 : 1.0);
-  const double heat_bytes =
-      size.heat ? size.spheres * kRadiationPairsPerSphere * kRadiationPairBytes + pairs * 32.0 +
-                      size.bodies * 48.0
-                : 0.0;
+  const double heat_bytes = size.heat
+                                ? size.spheres * kRadiationPairsPerSphere * kRadiationPairBytes +
+                                      pairs * 32.0 + size.bodies * 48.0
+                                : 0.0;
   return size.bodies * kBodyBytes + size.spheres * kSphereBytes + pairs * kPairBytes +
          size.material_pairs * kMaterialPairBytes + grids + heat_bytes;
 }

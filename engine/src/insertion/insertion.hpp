@@ -26,9 +26,7 @@ struct NewParticle {
 double random_box_capacity(const SimulationConfig& config, const RandomBoxInsertion& spec,
                            double placed_before);
 constexpr int kMaxInsertionCellsPerAxis = 2048;
-inline double max_insertion_grid_cells(double capacity) {
-  return std::max(4096.0, 2.0 * capacity);
-}
+inline double max_insertion_grid_cells(double capacity) { return std::max(4096.0, 2.0 * capacity); }
 
 // Runs every insertion of the scene in order. Random-box insertion also avoids the particles
 // placed by the insertions before it.

@@ -363,7 +363,8 @@ void Simulation::Impl::heat_update(double step_s) {
   h.max_rate_per_s = n > 0 ? h.body_rate_per_s.maxCoeff() : 0.0;
   // Explicit Euler is stable while dt x (largest rate) <= 1 (Gershgorin on the conductance
   // matrix); past half of that, the update is split into equal sub-steps on the same network.
-  const double needed = std::max(1.0, std::ceil(step_s * h.max_rate_per_s / kThermalStabilityMargin));
+  const double needed =
+      std::max(1.0, std::ceil(step_s * h.max_rate_per_s / kThermalStabilityMargin));
   if (!(needed <= kMaxThermalParts)) {
     std::ostringstream what;
     what << "the thermal update needs " << needed << " sub-steps (more than " << kMaxThermalParts

@@ -291,7 +291,8 @@ void Simulation::Impl::check_energy() {
     std::ostringstream what;
     what << "kinetic + gravitational energy grew by " << growth_j << " J, more than "
          << kEnergyGrowthFactor << " x its scale of " << energy_reference.scale_j
-         << " J (the largest of the kinetic energy when the guard armed, sum m |g| d and sum m v^2 / "
+         << " J (the largest of the kinetic energy when the guard armed, sum m |g| d and sum m v^2 "
+            "/ "
             "2 at time_step.max_expected_speed_m_per_s), with nothing feeding energy in: the time "
             "step is too large for the contacts (time_step.fixed_dt_s)";
     std::int64_t fastest = 0;

@@ -89,9 +89,8 @@ TEST(DissipationForRestitution, ReachesDownToTheSmallestResolvedRestitution) {
   const double a_n = dissipation_for_restitution(minimum_restitution(), p, kSpeed);
   EXPECT_TRUE(relatively_near(scaled_dissipation(a_n, p, kSpeed), kMaxScaledDissipation, 1e-8));
   const double e = 2.0 * minimum_restitution();
-  EXPECT_TRUE(
-      relatively_near(restitution_coefficient(dissipation_for_restitution(e, p, kSpeed), p, kSpeed),
-                      e, 1e-6));
+  EXPECT_TRUE(relatively_near(
+      restitution_coefficient(dissipation_for_restitution(e, p, kSpeed), p, kSpeed), e, 1e-6));
   EXPECT_THROW(dissipation_for_restitution(0.5 * minimum_restitution(), p, kSpeed),
                std::invalid_argument);
   EXPECT_THROW(dissipation_for_restitution(1e-300, p, kSpeed), std::invalid_argument);

@@ -81,7 +81,8 @@ std::string many(const std::string& entry, int count) {
 
 std::string named_materials(int count) {
   std::string list = "[";
-  for (int i = 0; i < count; ++i) list += (i ? ", " : "") + std::string("{\"name\": \"m") + std::to_string(i) + "\"}";
+  for (int i = 0; i < count; ++i)
+    list += (i ? ", " : "") + std::string("{\"name\": \"m") + std::to_string(i) + "\"}";
   return list + "]";
 }
 
@@ -92,45 +93,60 @@ INSTANTIATE_TEST_SUITE_P(
     EveryBound, SceneBound,
     testing::Values(
         // intervals and counts that drive loops
-        BoundCase{{{"output.series_interval_s", "1e-300"}}, "output.series_interval_s",
+        BoundCase{
+            {{"output.series_interval_s", "1e-300"}}, "output.series_interval_s", "the time step"},
+        BoundCase{{{"output.snapshot_interval_s", "1e-9"}},
+                  "output.snapshot_interval_s",
                   "the time step"},
-        BoundCase{{{"output.snapshot_interval_s", "1e-9"}}, "output.snapshot_interval_s",
-                  "the time step"},
-        BoundCase{{{"end_time_s", "1000"}, {"output.series_interval_s", "1e-5"},
+        BoundCase{{{"end_time_s", "1000"},
+                   {"output.series_interval_s", "1e-5"},
                    {"output.snapshot_interval_s", "1"}},
-                  "output.series_interval_s", "more than 1e+07"},
+                  "output.series_interval_s",
+                  "more than 1e+07"},
         BoundCase{{{"end_time_s", "1000"}, {"output.series_interval_s", "1"}},
-                  "output.snapshot_interval_s", "more than 1e+05"},
+                  "output.snapshot_interval_s",
+                  "more than 1e+05"},
         BoundCase{{{"end_time_s", "1e300"}}, "end_time_s", "(2^53)"},
         BoundCase{{{"time_step.fixed_dt_s", "1e-300"}}, "end_time_s", "time_step.fixed_dt_s"},
-        BoundCase{{{"guards.check_interval_steps", "10000000"}}, "guards.check_interval_steps",
+        BoundCase{{{"guards.check_interval_steps", "10000000"}},
+                  "guards.check_interval_steps",
                   "1000000]"},
-        BoundCase{{{random_box + "max_attempts", "1000000000000"}}, random_box + "max_attempts",
+        BoundCase{{{random_box + "max_attempts", "1000000000000"}},
+                  random_box + "max_attempts",
                   "100000000]"},
         BoundCase{{{"guards.max_overlap_ratio", "2"}}, "guards.max_overlap_ratio", "1]"},
-        BoundCase{{{"blade.speed_m_per_s", "20"}}, "blade.speed_m_per_s",
+        BoundCase{{{"blade.speed_m_per_s", "20"}},
+                  "blade.speed_m_per_s",
                   "guards.max_speed_m_per_s (10)"},
         // allocations
         BoundCase{{{random_box + "target_volume_m3", "1e-3"}}, "insertions", "more than 1e+08"},
-        BoundCase{{{"domain.box.upper_m.x", "1000"}, {"populations[0].diameter_min_m", "1e-9"},
-                   {"populations[0].diameter_max_m", "1e-9"}, {lattice + "spacing_m", "1e-9"},
-                   {lattice + "region.upper_m.x", "999"}, {lattice + "max_count", "10"},
+        BoundCase{{{"domain.box.upper_m.x", "1000"},
+                   {"populations[0].diameter_min_m", "1e-9"},
+                   {"populations[0].diameter_max_m", "1e-9"},
+                   {lattice + "spacing_m", "1e-9"},
+                   {lattice + "region.upper_m.x", "999"},
+                   {lattice + "max_count", "10"},
                    {"insertions[0].random_box.target_volume_m3", "1e-30"}},
-                  lattice + "spacing_m", "more than 1e+08"},
+                  lattice + "spacing_m",
+                  "more than 1e+08"},
         BoundCase{{{"materials", named_materials(1001)}}, "materials", "at most 1000"},
         BoundCase{{{"walls", many(R"({"normal": {"x": 1}})", 101)}}, "walls", "at most 100"},
         BoundCase{{{"skin_m", "5e-4"}}, "skin_m", "10 x the largest diameter"},
         // finite but absurd magnitudes
-        BoundCase{{{"materials[0].density_kg_per_m3", "1e300"}}, "materials[0].density_kg_per_m3",
+        BoundCase{{{"materials[0].density_kg_per_m3", "1e300"}},
+                  "materials[0].density_kg_per_m3",
                   "1e+05]"},
-        BoundCase{{{"materials[0].youngs_modulus_pa", "1e-300"}}, "materials[0].youngs_modulus_pa",
+        BoundCase{{{"materials[0].youngs_modulus_pa", "1e-300"}},
+                  "materials[0].youngs_modulus_pa",
                   "[1, 1e+13]"},
-        BoundCase{{{"populations[0].diameter_min_m", "1e-300"}}, "populations[0].diameter_min_m",
+        BoundCase{{{"populations[0].diameter_min_m", "1e-300"}},
+                  "populations[0].diameter_min_m",
                   "[1e-09, 1]"},
-        BoundCase{{{"populations[0].diameter_max_m", "1e300"}}, "populations[0].diameter_max_m",
+        BoundCase{{{"populations[0].diameter_max_m", "1e300"}},
+                  "populations[0].diameter_max_m",
                   "[1e-09, 1]"},
-        BoundCase{{{"populations[0].temperature_k", "1e300"}}, "populations[0].temperature_k",
-                  "10000]"},
+        BoundCase{
+            {{"populations[0].temperature_k", "1e300"}}, "populations[0].temperature_k", "10000]"},
         BoundCase{{{"domain.box.upper_m.x", "1e300"}}, "domain.box.upper_m.x", "1000]"},
         // defaults derived from what the user set are reported on it
         BoundCase{{{"blade.gap_m", "2e-3"}}, "blade.gap_m", "domain's top"},
@@ -143,9 +159,9 @@ TEST(SceneBounds, TheBaseSceneResolves) {
 // A bad population diameter feeds a restitution target's default reference diameter: the error
 // is the population's, the field the user set.
 TEST(SceneBounds, ABadPopulationDiameterIsReportedOnThePopulation) {
-  v1::Scene scene = patched({{"materials[0].restitution",
-                              R"({"coefficient": 0.7, "impact_speed_m_per_s": 0.05})"},
-                             {"populations[0].diameter_min_m", "-30e-6"}});
+  v1::Scene scene = patched(
+      {{"materials[0].restitution", R"({"coefficient": 0.7, "impact_speed_m_per_s": 0.05})"},
+       {"populations[0].diameter_min_m", "-30e-6"}});
   EXPECT_EQ(refusal(scene).path, "populations[0].diameter_min_m");
 }
 
@@ -182,16 +198,15 @@ TEST(SceneBounds, AHundredMaterialsNearTheSmallestRestitutionResolve) {
 
 // A given A_n beyond the solvable range still resolves; its derivation line says so.
 TEST(SceneBounds, AHugeGivenDissipationResolvesWithABoundedDerivation) {
-  const ResolvedScene r =
-      resolve_scene(patched({{"materials[0].normal_dissipation_s", "1e300"}}));
+  const ResolvedScene r = resolve_scene(patched({{"materials[0].normal_dissipation_s", "1e300"}}));
   EXPECT_NE(r.derivations.front().find("restitution below"), std::string::npos)
       << r.derivations.front();
 }
 
 TEST(SceneBounds, OverlappingExplicitSpheresAreRefusedNamingBoth) {
   const std::string particles = "insertions[2].explicit_list.particles";
-  v1::Scene scene = patched(
-      {{particles, R"([{"position_m": {"x": 5e-4, "y": 5e-4, "z": 8e-4}, "radius_m": 15e-6},
+  v1::Scene scene =
+      patched({{particles, R"([{"position_m": {"x": 5e-4, "y": 5e-4, "z": 8e-4}, "radius_m": 15e-6},
                        {"position_m": {"x": 5.2e-4, "y": 5e-4, "z": 8e-4}, "radius_m": 15e-6}])"}});
   const Refusal r = refusal(scene);
   EXPECT_EQ(r.path, particles + "[1]");
@@ -204,9 +219,9 @@ TEST(SceneBounds, OverlappingExplicitSpheresAreRefusedNamingBoth) {
 
 TEST(SceneBounds, ExplicitSpheresOverlapAcrossAPeriodicFace) {
   const std::string particles = "insertions[2].explicit_list.particles";
-  v1::Scene scene = patched(
-      {{"domain.periodic_y", "true"},
-       {particles, R"([{"position_m": {"x": 5e-4, "y": 5e-6, "z": 8e-4}, "radius_m": 15e-6},
+  v1::Scene scene =
+      patched({{"domain.periodic_y", "true"},
+               {particles, R"([{"position_m": {"x": 5e-4, "y": 5e-6, "z": 8e-4}, "radius_m": 15e-6},
                        {"position_m": {"x": 5e-4, "y": 995e-6, "z": 8e-4}, "radius_m": 15e-6}])"}});
   EXPECT_EQ(refusal(scene).path, particles + "[1]");
 }
@@ -216,8 +231,8 @@ TEST(SceneBounds, ExplicitSpheresOverlapAcrossAPeriodicFace) {
 TEST(SceneBounds, ATimeStepBeyondTheStableLimitIsRefusedUnlessForced) {
   const double contact_s =
       estimate_time_step(resolve_scene(parse_scene_json(base_scene)).config).hertz_contact_time_s;
-  v1::Scene fixed = patched(
-      {{"time_step.fixed_dt_s", std::to_string(contact_s / (0.5 * kMinStepsPerContact))}});
+  v1::Scene fixed =
+      patched({{"time_step.fixed_dt_s", std::to_string(contact_s / (0.5 * kMinStepsPerContact))}});
   const Refusal r = refusal(fixed);
   EXPECT_EQ(r.path, "time_step.fixed_dt_s");
   EXPECT_NE(r.reason.find("stable limit"), std::string::npos) << r.reason;
@@ -225,8 +240,8 @@ TEST(SceneBounds, ATimeStepBeyondTheStableLimitIsRefusedUnlessForced) {
   ASSERT_EQ(forced.warnings.size(), 1u);
   EXPECT_NE(forced.warnings[0].find("time_step.fixed_dt_s"), std::string::npos);
   // Just inside the limit: accepted without a warning.
-  v1::Scene inside = patched(
-      {{"time_step.fixed_dt_s", std::to_string(0.99 * contact_s / kMinStepsPerContact)}});
+  v1::Scene inside =
+      patched({{"time_step.fixed_dt_s", std::to_string(0.99 * contact_s / kMinStepsPerContact)}});
   EXPECT_TRUE(resolve_scene(inside).warnings.empty());
   // The fraction's step: the whole Rayleigh time resolves the PA12 contact in about 3.3 steps.
   EXPECT_EQ(refusal(patched({{"time_step.fraction", "1"}})).path, "time_step.fraction");
