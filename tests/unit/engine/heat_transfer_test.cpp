@@ -7,6 +7,7 @@
 // their heat capacity m c stays that of PA12 while contact forces cannot move them.
 
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -121,6 +122,27 @@ TEST(Conduction, AnUpdatePastTheStabilityLimitIsSubStepped) {
                                 static_cast<double>(4 * parts));
   EXPECT_NEAR(difference / 20.0, euler, 1e-9);
   EXPECT_GT(difference, 0.0);  // a monotone decay: no overshoot, as one long step would give
+}
+
+// Heat flows so fast that an update would need more than 10^4 sub-steps fail the run at once
+// instead of stalling it (a heat capacity 10^12 times too small).
+TEST(Conduction, AnUpdateNeedingTooManySubStepsFailsTheRun) {
+  const double r = kRadius;
+  test::SceneBuilder scene;
+  scene.config().materials[0] = held_material(kHeld, 1e12, 0.05);
+  scene.config().heat = no_heat_terms();
+  scene.config().heat->conduction = true;
+  scene.time_step(1e-7);
+  scene.sphere(Vector3::Zero(), Vector3::Zero(), 400.0, r);
+  scene.sphere(Vector3(2.0 * r - 0.01 * r, 0, 0), Vector3::Zero(), 380.0, r);
+  Simulation sim(scene.build());
+  try {
+    sim.step(1);
+    ADD_FAILURE() << "the update ran";
+  } catch (const SimulationFailure& failure) {
+    EXPECT_NE(std::string(failure.what()).find("sub-steps (more than 10000)"), std::string::npos)
+        << failure.what();
+  }
 }
 
 TEST(Convection, AnIsolatedSphereRelaxesToTheAmbient) {

@@ -180,11 +180,11 @@ std::string exact(double value) {
   return text;
 }
 
-// A hundred materials at the smallest solvable target resolve (each solve is bounded: bisection
-// in a fixed bracket), and each reaches its target.
-TEST(SceneBounds, AHundredMaterialsNearTheSmallestRestitutionResolve) {
+// Twenty materials at the smallest solvable targets resolve (each solve is bounded: bisection in a
+// fixed bracket); the CLI test takes a hundred.
+TEST(SceneBounds, ManyMaterialsNearTheSmallestRestitutionResolve) {
   std::string materials = "[";
-  for (int i = 0; i < 100; ++i) {
+  for (int i = 0; i < 20; ++i) {
     materials += (i ? ", " : "") + std::string("{\"name\": \"m") + std::to_string(i) +
                  "\", \"restitution\": {\"coefficient\": " +
                  exact(minimum_restitution() * (1.0 + 0.01 * i)) +
@@ -192,7 +192,7 @@ TEST(SceneBounds, AHundredMaterialsNearTheSmallestRestitutionResolve) {
   }
   v1::Scene scene = patched({{"materials", materials + "]"}});
   const ResolvedScene r = resolve_scene(scene);
-  ASSERT_EQ(r.config.materials.size(), 100u);
+  ASSERT_EQ(r.config.materials.size(), 20u);
   for (const Material& m : r.config.materials) EXPECT_GT(m.normal_dissipation_s, 0.0);
 }
 
