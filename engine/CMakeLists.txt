@@ -3,6 +3,7 @@ add_library(powderdem_engine
   src/contact/collision.cpp
   src/core/parallel.cpp
   src/contact/material_pairs.cpp
+  src/insertion/cancellation.cpp
   src/insertion/estimates.cpp
   src/insertion/insertion.cpp
   src/neighbor/cell_list.cpp

@@ -33,6 +33,7 @@ add_library(powderdem_server
   session/temperature_grid.cpp
   transport/curve_auth.cpp
   transport/frames.cpp
+  transport/peer_ledger.cpp
   transport/publisher.cpp
   transport/service_thread.cpp
 )

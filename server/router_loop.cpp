@@ -15,16 +15,24 @@ namespace {
 
 // Per wake-up, so neither direction can starve the other.
 constexpr int kBatch = 64;
+constexpr std::chrono::milliseconds kPeerCheckInterval(10);
 
 }  // namespace
 
-RouterLoop::RouterLoop(zmq::context_t& context, zmq::socket_t requests, const ServerConfig& config,
-                       const std::filesystem::path& data_dir, Logger& logger)
+RouterLoop::RouterLoop(zmq::context_t& context, zmq::socket_t requests, PeerLedger peers,
+                       const ServerConfig& config, const std::filesystem::path& data_dir,
+                       Logger& logger)
     : requests_(std::move(requests)),
+      peers_(std::move(peers)),
       replies_(context, zmq::socket_type::pull),
       max_message_bytes_(config.max_message_bytes),
       logger_(logger),
-      environment_{context, data_dir, config.max_particles, logger,
+      environment_{context,
+                   data_dir,
+                   config.max_particles,
+                   static_cast<double>(config.max_run_memory_bytes),
+                   config.max_stream_frame_bytes,
+                   logger,
                    CoreShare(max_threads(), config.max_threads_per_run)},
       registry_(environment_, config.max_runs),
       services_{config, data_dir, registry_} {
@@ -35,24 +43,29 @@ RouterLoop::RouterLoop(zmq::context_t& context, zmq::socket_t requests, const Se
 void RouterLoop::run(zmq::socket_t& control) {
   zmq::pollitem_t items[] = {{control.handle(), 0, ZMQ_POLLIN, 0},
                              {replies_.handle(), 0, ZMQ_POLLIN, 0},
-                             {requests_.handle(), 0, ZMQ_POLLIN, 0}};
+                             {requests_.handle(), 0, ZMQ_POLLIN, 0},
+                             {peers_.monitor().handle(), 0, ZMQ_POLLIN, 0}};
   while (!services_.shutdown_requested) {
-    // The timeout only bounds how long a retired worker waits to be joined.
-    poll_sockets(items, std::chrono::milliseconds(100));
+    // The timeout bounds how far past its limit a request still arriving gets, and how long a
+    // retired worker waits to be joined.
+    poll_sockets(items, kPeerCheckInterval);
     if (items[0].revents & ZMQ_POLLIN) break;
+    if (items[3].revents & ZMQ_POLLIN) peers_.take_events();
     if (items[1].revents & ZMQ_POLLIN) forward_replies(kBatch);
     for (int n = 0; n < kBatch && !services_.shutdown_requested && (items[2].revents & ZMQ_POLLIN);
          ++n) {
       std::vector<zmq::message_t> frames = receive_multipart(requests_);
       if (frames.empty()) break;
+      peers_.took_message(source_descriptor(frames.front()), frames.front().to_string_view());
       serve(frames);
     }
+    peers_.enforce();
     registry_.reap();
   }
+  stopped_serving_ = true;
   logger_.info("stopping: finishing every run");
   registry_.stop_all();
   forward_replies(std::numeric_limits<int>::max());
-  finished_ = true;
 }
 
 void RouterLoop::serve(std::vector<zmq::message_t>& frames) {
@@ -71,18 +84,30 @@ void RouterLoop::serve(std::vector<zmq::message_t>& frames) {
   } catch (const std::exception& e) {
     reply = error_reply(e);
   }
-  if (reply) send_reply_frames(requests_, context.envelope, finish_reply(context, *reply, logger_));
+  if (!reply) return;
+  std::string body = finish_reply(context, *reply, logger_);
+  if (!context.envelope.empty() && !peers_.queue_reply(context.envelope.front(), body.size())) {
+    return;
+  }
+  send_reply_frames(requests_, context.envelope, std::move(body));
 }
 
 void RouterLoop::forward_replies(int limit) {
   for (int n = 0; n < limit; ++n) {
     std::vector<zmq::message_t> frames = receive_multipart(replies_);
     if (frames.empty()) return;
-    for (std::size_t f = 0; f < frames.size(); ++f) {
-      // A ROUTER drops what it cannot route (the client has gone) rather than blocking.
-      requests_.send(frames[f],
-                     f + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
-    }
+    send_to_peer(frames);
+  }
+}
+
+void RouterLoop::send_to_peer(std::vector<zmq::message_t>& frames) {
+  std::size_t bytes = 0;
+  for (const zmq::message_t& frame : frames) bytes += frame.size();
+  if (!peers_.queue_reply(frames.front().to_string_view(), bytes)) return;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    // A ROUTER drops what it cannot route (the client has gone) rather than blocking.
+    requests_.send(frames[f],
+                   f + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
   }
 }
 

@@ -11,6 +11,7 @@
 #include "logging.hpp"
 #include "router_loop.hpp"
 #include "transport/curve_auth.hpp"
+#include "transport/peer_ledger.hpp"
 #include "transport/publisher.hpp"
 #include "transport/service_thread.hpp"
 
@@ -106,19 +107,32 @@ struct Server::Impl {
     }
     stream.set(zmq::sockopt::maxmsgsize, kMaxSubscriptionBytes);
     stream.set(zmq::sockopt::linger, 0);
+    // Every subscription and unsubscription comes up, so that they can be counted per connection.
+    stream.set(zmq::sockopt::xpub_verboser, 1);
     // Requests a little over the limit get a RESOURCE_EXHAUSTED reply; ZeroMQ drops the
     // connection of a peer that sends a frame over twice the limit without reading it.
     const std::size_t transport_limit =
         std::min<std::size_t>(config.max_message_bytes, std::size_t{1} << 61) * 2;
     requests.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(transport_limit));
     requests.set(zmq::sockopt::linger, 1000);  // so the reply to Shutdown still goes out
+    // Watching the connections before binding, so that none is missed.
+    PeerLedger request_peers(context, requests, "request",
+                             {.max_unfinished_bytes = transport_limit,
+                              .max_backlog_bytes = config.max_peer_backlog_bytes},
+                             logger);
+    PeerLedger subscribers(context, stream, "stream",
+                           {.max_unfinished_bytes = 2 * kMaxSubscriptionBytes,
+                            .max_backlog_bytes = config.max_peer_backlog_bytes,
+                            .max_subscriptions = config.max_subscriptions},
+                           logger);
     connection.endpoint = bind_socket(requests, config.bind_endpoint, "request");
     connection.pub_endpoint = bind_socket(stream, config.pub_endpoint, "stream");
 
-    publisher.emplace(context, std::move(stream), logger);
+    publisher.emplace(context, std::move(stream), std::move(subscribers), logger);
     publisher_thread.emplace(context, "publisher",
                              [this](zmq::socket_t& control) { publisher->run(control); });
-    router.emplace(context, std::move(requests), config, data_dir, logger);
+    router.emplace(context, std::move(requests), std::move(request_peers), config, data_dir,
+                   logger);
     router_thread.emplace(context, "router",
                           [this](zmq::socket_t& control) { router->run(control); });
 
@@ -162,8 +176,10 @@ const ConnectionInfo& Server::connection() const { return impl_->connection; }
 
 void Server::stop() { impl_->router_thread->request_stop(); }
 
-bool Server::stopped() const { return impl_->router->finished(); }
+bool Server::stopped() const { return impl_->router->stopped_serving(); }
 
 void Server::wait() { impl_->wait(); }
+
+int Server::live_runs() const { return impl_->router->live_runs(); }
 
 }  // namespace powderdem::server

@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 
 #include <charconv>
+#include <cstdio>
 #include <limits>
 #include <optional>
 
@@ -13,12 +14,16 @@ namespace powderdem::server {
 const char* const kUsage =
     "usage:\n"
     "  powderdemd --data-dir DIR [--bind ENDPOINT] [--pub ENDPOINT] [--max-runs N]\n"
-    "             [--max-particles N] [--max-message-bytes SIZE] [--allow-shutdown]\n"
+    "             [--max-particles N] [--max-message-bytes SIZE] [--max-run-memory SIZE]\n"
+    "             [--max-peer-backlog SIZE] [--max-subscriptions N] [--max-stream-frame SIZE]\n"
+    "             [--stop-timeout SECONDS] [--allow-shutdown]\n"
     "             [--curve-secret-key FILE --curve-public-key FILE --curve-allowed-clients FILE]\n"
     "             [--log-level debug|info|warn|error] [--scene-dir DIR] [--threads N]\n"
     "  powderdemd keygen OUT_PREFIX     writes OUT_PREFIX.public and OUT_PREFIX.secret (Z85)\n"
     "defaults: --bind tcp://127.0.0.1:5555 --pub tcp://127.0.0.1:5556 --max-runs 4\n"
-    "          --max-particles 200000 --max-message-bytes 64MiB; port '*' picks a free port.\n"
+    "          --max-particles 200000 --max-message-bytes 64MiB --max-run-memory 4GiB\n"
+    "          --max-peer-backlog 128MiB --max-subscriptions 256 --max-stream-frame 16MiB\n"
+    "          --stop-timeout 10; port '*' picks a free port.\n"
     "Each stepping run gets an even share of the cores (OMP_NUM_THREADS, else all), at least\n"
     "one thread; --threads N caps it at N threads per run (0, the default: no cap).\n"
     "The endpoints actually bound are written to DIR/connection.json. Binding beyond loopback\n"
@@ -61,6 +66,18 @@ std::int64_t parse_positive(std::string_view option, std::string_view text) {
   return *value;
 }
 
+// 0 to a day, so that the wait it sets always ends.
+double parse_seconds(std::string_view option, std::string_view text) {
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || !(value >= 0.0) ||
+      value > 86400.0) {
+    throw UsageError(std::string(option) + " takes seconds from 0 to 86400, not '" +
+                     std::string(text) + "'");
+  }
+  return value;
+}
+
 int parse_thread_cap(std::string_view option, std::string_view text) {
   const std::optional<std::int64_t> value = parse_integer(text);
   if (!value || *value < 0 || *value > kMaxThreads) {
@@ -90,6 +107,23 @@ std::size_t parse_byte_size(std::string_view text) {
   return static_cast<std::size_t>(value << shift);
 }
 
+std::string describe_bytes(double bytes) {
+  constexpr const char* kUnits[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+  double scaled = bytes;
+  int unit = 0;
+  while (scaled >= 1024.0 && unit < 6) {
+    scaled /= 1024.0;
+    ++unit;
+  }
+  char text[96];
+  if (unit == 0) {
+    std::snprintf(text, sizeof text, "%.0f bytes", bytes);
+  } else {
+    std::snprintf(text, sizeof text, "%.3g %s (%.0f bytes)", scaled, kUnits[unit], bytes);
+  }
+  return text;
+}
+
 ServerConfig parse_server_arguments(std::span<const std::string_view> args) {
   ServerConfig config;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -110,6 +144,16 @@ ServerConfig parse_server_arguments(std::span<const std::string_view> args) {
       config.max_particles = parse_positive(option, value());
     } else if (option == "--max-message-bytes") {
       config.max_message_bytes = parse_byte_size(value());
+    } else if (option == "--max-run-memory") {
+      config.max_run_memory_bytes = parse_byte_size(value());
+    } else if (option == "--max-peer-backlog") {
+      config.max_peer_backlog_bytes = parse_byte_size(value());
+    } else if (option == "--max-subscriptions") {
+      config.max_subscriptions = static_cast<std::size_t>(parse_positive(option, value()));
+    } else if (option == "--max-stream-frame") {
+      config.max_stream_frame_bytes = parse_byte_size(value());
+    } else if (option == "--stop-timeout") {
+      config.stop_timeout_s = parse_seconds(option, value());
     } else if (option == "--allow-shutdown") {
       config.allow_shutdown = true;
     } else if (option == "--curve-secret-key") {

@@ -23,8 +23,16 @@ HandlerResult dispatch(RouterServices& services, const RequestContext& context,
     case v1::Request::kCheckpoint:
     case v1::Request::kConfigureStream: {
       const std::string& field = context.run_id_field;
-      if (!services.registry.find(context.run_id, field).post({context, std::move(request)})) {
-        throw_status(v1::STATUS_CODE_NOT_FOUND, field, "run '" + context.run_id + "' has stopped");
+      switch (services.registry.find(context.run_id, field).post({context, std::move(request)})) {
+        case PostResult::kPosted: return std::nullopt;
+        case PostResult::kClosed:
+          throw_status(v1::STATUS_CODE_NOT_FOUND, field,
+                       "run '" + context.run_id + "' has stopped");
+        case PostResult::kFull:
+          throw_status(v1::STATUS_CODE_RESOURCE_EXHAUSTED, field,
+                       "run '" + context.run_id + "' has " + std::to_string(kMaxWaitingLetters) +
+                           " requests or " + std::to_string(kMaxWaitingBytes >> 20) +
+                           " MiB of requests waiting for it; wait for their replies");
       }
       return std::nullopt;
     }

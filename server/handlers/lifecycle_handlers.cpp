@@ -1,11 +1,10 @@
 // Commands that create and delete runs, answered on the router thread as far as they can be
-// without touching a Simulation; the new run's worker sends the final reply.
-#include <cmath>
+// without resolving a scene or touching a Simulation; the new run's worker does that and sends
+// the final reply.
 #include <filesystem>
 
 #include "handlers/handlers.hpp"
 #include "powderdem/errors.hpp"
-#include "powderdem/estimates.hpp"
 #include "protocol/status.hpp"
 #include "protocol/validation.hpp"
 #include "session/scene_changes.hpp"
@@ -50,17 +49,10 @@ HandlerResult handle_create_run(RouterServices& services, const RequestContext& 
   services.registry.check_new_run(create.run_id(), context.run_id_field);
   v1::Scene scene = source_scene(services, create);
   apply_assignments(scene, create.overrides(), "create_run.overrides", false);
-  scene::ResolvedScene resolved = resolve_checked(scene, "scene.");
-  // Refused before insertion, which for a large scene takes long; checked again after it.
-  const double estimate = estimated_particle_count(resolved.config);
-  if (estimate > static_cast<double>(services.config.max_particles)) {
-    throw_status(v1::STATUS_CODE_RESOURCE_EXHAUSTED, "scene.insertions",
-                 "the scene would insert about " + std::to_string(std::llround(estimate)) +
-                     " particles, over the server's limit of " +
-                     std::to_string(services.config.max_particles) + " (--max-particles)");
-  }
-  services.registry.launch({create.run_id(), SceneSource{std::move(scene), std::move(resolved)},
-                            create.stream(), "create_run.stream", context});
+  // Resolving the scene can take long (materials' damping from their restitution), so it is
+  // done, with the size checks, on the run's own thread.
+  services.registry.launch({create.run_id(), SceneSource{std::move(scene)}, create.stream(),
+                            "create_run.stream", context});
   return std::nullopt;
 }
 

@@ -33,17 +33,35 @@ struct MailboxContents {
   std::optional<StopOrder> stop;
 };
 
+// What a run lets wait for it by default (a run that is being created, or busy in a long step,
+// takes its letters late), so that a client sending faster than the run answers cannot fill the
+// memory.
+inline constexpr std::size_t kMaxWaitingLetters = 1024;
+inline constexpr std::size_t kMaxWaitingBytes = std::size_t{256} << 20;
+
+enum class PostResult { kPosted, kClosed, kFull };
+
 class Mailbox {
  public:
-  // False (the letter is dropped) once the box is closed.
-  bool post(Letter letter) {
+  explicit Mailbox(std::size_t max_letters = kMaxWaitingLetters,
+                   std::size_t max_bytes = kMaxWaitingBytes)
+      : max_letters_(max_letters), max_bytes_(max_bytes) {}
+
+  // kClosed once the box is closed, kFull while max_letters or max_bytes (serialized requests)
+  // are waiting; the letter is dropped then.
+  PostResult post(Letter letter) {
+    const std::size_t bytes = letter.request.ByteSizeLong();
     {
       const std::lock_guard lock(mutex_);
-      if (closed_) return false;
+      if (closed_) return PostResult::kClosed;
+      if (letters_.size() >= max_letters_ || waiting_bytes_ + bytes > max_bytes_) {
+        return PostResult::kFull;
+      }
+      waiting_bytes_ += bytes;
       letters_.push_back(std::move(letter));
     }
     wake_.notify_one();
-    return true;
+    return PostResult::kPosted;
   }
 
   // The first order wins; later ones only repeat it. False (the order is dropped) once the box
@@ -72,6 +90,7 @@ class Mailbox {
         {std::make_move_iterator(letters_.begin()), std::make_move_iterator(letters_.end())},
         stop_};
     letters_.clear();
+    waiting_bytes_ = 0;
     return contents;
   }
 
@@ -84,6 +103,7 @@ class Mailbox {
         {std::make_move_iterator(letters_.begin()), std::make_move_iterator(letters_.end())},
         stop_};
     letters_.clear();
+    waiting_bytes_ = 0;
     return left;
   }
 
@@ -93,9 +113,12 @@ class Mailbox {
   }
 
  private:
+  const std::size_t max_letters_;
+  const std::size_t max_bytes_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<Letter> letters_;
+  std::size_t waiting_bytes_ = 0;
   std::optional<StopOrder> stop_;
   bool closed_ = false;
 };

@@ -5,11 +5,14 @@
 #include <sstream>
 
 #include "logging.hpp"
+#include "powderdem/cancellation.hpp"
 #include "powderdem/errors.hpp"
+#include "powderdem/estimates.hpp"
 #include "powderdem/io/checkpoint.hpp"
 #include "protocol/status.hpp"
 #include "protocol/validation.hpp"
 #include "session/conversions.hpp"
+#include "session/scene_changes.hpp"
 #include "session/temperature_grid.hpp"
 #include "transport/endpoints.hpp"
 #include "transport/frames.hpp"
@@ -69,16 +72,18 @@ RunSession::RunSession(RunEnvironment& environment, std::string run_id, RunStatu
 RunSession::~RunSession() { release_output(); }
 
 void RunSession::open(RunLaunch& launch) {
-  SimulationConfig config;
   OutputSettings output;
   std::string created;
-  if (auto* source = std::get_if<SceneSource>(&launch.source)) {
-    scene_ = std::move(source->scene);
-    config = std::move(source->resolved.config);
-    output = source->resolved.output;
-    stream_settings_ =
-        resolve_stream_settings(launch.stream, run_id_, config.domain, launch.stream_field);
-    sim_.emplace(std::move(config));
+  const bool from_scene = std::holds_alternative<SceneSource>(launch.source);
+  if (from_scene) {
+    scene_ = std::move(std::get<SceneSource>(launch.source).scene);
+    scene::ResolvedScene resolved = resolve_checked(scene_, "scene.");
+    // Refused before insertion, which for a large scene takes long; counted again after it.
+    check_particle_estimate(resolved.config);
+    check_memory_estimate(resolved.config, "scene.insertions");
+    output = resolved.output;
+    throw_if_cancelled();
+    sim_.emplace(std::move(resolved.config));
     created = "scene " + scene_.name();
   } else {
     const fs::path& path = std::get<CheckpointSource>(launch.source).path;
@@ -87,9 +92,8 @@ void RunSession::open(RunLaunch& launch) {
       io::Checkpoint checkpoint = with_io([&] { return io::read_checkpoint(path); });
       scene_ = scene::parse_scene_json(checkpoint.scene_json);
       scene::ResolvedScene resolved = scene::resolve_scene(scene_);
+      check_memory_estimate(resolved.config, "restore.checkpoint_path");
       output = resolved.output;
-      stream_settings_ = resolve_stream_settings(launch.stream, run_id_, resolved.config.domain,
-                                                 launch.stream_field);
       sim_.emplace(std::move(resolved.config), checkpoint.state);
     } catch (const RequestError&) {
       throw;
@@ -99,19 +103,46 @@ void RunSession::open(RunLaunch& launch) {
     }
     created = "restored from " + where + " (scene " + scene_.name() + ")";
   }
+  stream_settings_ = resolve_stream_settings(launch.stream, run_id_, sim_->config().domain,
+                                             stream_bounds(), launch.stream_field);
   const std::int64_t bodies = sim_->bodies().size();
   if (bodies > environment_.max_particles) {
-    const bool from_scene = std::holds_alternative<SceneSource>(launch.source);
     throw_status(v1::STATUS_CODE_RESOURCE_EXHAUSTED,
                  from_scene ? "scene.insertions" : "restore.checkpoint_path",
                  "the run holds " + std::to_string(bodies) +
                      " particles, over the server's limit of " +
                      std::to_string(environment_.max_particles) + " (--max-particles)");
   }
+  throw_if_cancelled();  // deleted while loading: no files for a run nobody wants
   start_output(output, created + ", " + std::to_string(bodies) + " bodies");
   v1::Reply reply;
   *reply.mutable_run() = info();
   this->reply(launch.request, std::move(reply));
+}
+
+StreamBounds RunSession::stream_bounds() const {
+  return {sim_->dt_s(), environment_.max_stream_frame_bytes};
+}
+
+void RunSession::check_particle_estimate(const SimulationConfig& config) const {
+  const double estimate = estimated_particle_count(config);
+  if (estimate > static_cast<double>(environment_.max_particles)) {
+    throw_status(v1::STATUS_CODE_RESOURCE_EXHAUSTED, "scene.insertions",
+                 "the scene would insert about " + std::to_string(std::llround(estimate)) +
+                     " particles, over the server's limit of " +
+                     std::to_string(environment_.max_particles) + " (--max-particles)");
+  }
+}
+
+void RunSession::check_memory_estimate(const SimulationConfig& config,
+                                       std::string_view field_path) const {
+  const double estimate = estimated_memory_bytes(estimated_size(config));
+  if (estimate > environment_.max_run_memory_bytes) {
+    throw_status(v1::STATUS_CODE_RESOURCE_EXHAUSTED, std::string(field_path),
+                 "the run would need about " + describe_bytes(estimate) +
+                     " of memory (estimated from the scene), over the server's limit of " +
+                     describe_bytes(environment_.max_run_memory_bytes) + " (--max-run-memory)");
+  }
 }
 
 void RunSession::set_state(v1::RunState state) {
@@ -138,7 +169,7 @@ void RunSession::start_output(const OutputSettings& output, const std::string& c
   }
   phase_ = sim_->phase();
   set_state(sim_->finished() ? v1::RUN_STATE_FINISHED : v1::RUN_STATE_IDLE);
-  stream_schedule_.configure(stream_settings_, sim_->time_s());
+  stream_schedule_.configure(stream_settings_, sim_->time_s(), sim_->dt_s());
   environment_.logger.info("run " + run_id_ + " created: " + created);
   announce("created", created);
 }
@@ -191,8 +222,9 @@ void RunSession::advance() {
   measure_rate(steps, seconds);
   if (seconds > 0.0) {
     const double per_step = seconds / static_cast<double>(steps);
-    chunk_steps_ =
-        std::clamp<std::int64_t>(std::llround(kChunkBudgetS / per_step), 1, kMaxChunkSteps);
+    // Clamped as a double: a step timed at next to nothing must not overflow the conversion.
+    chunk_steps_ = static_cast<std::int64_t>(
+        std::clamp(std::round(kChunkBudgetS / per_step), 1.0, static_cast<double>(kMaxChunkSteps)));
   }
   // Most chunks have nothing to write; they skip the lock, which another run's write may hold.
   if (recorder_->due(*sim_)) {
@@ -308,8 +340,12 @@ double RunSession::apply_parameters(v1::Scene updated, const scene::ResolvedScen
   // A changed output cadence restarts at the time the recorder last observed, and chunks with
   // nothing due skip observe(): it catches up to now first (nothing being due, it writes nothing).
   with_io([&] { recorder_->observe(*sim_); });
+  const double previous_dt_s = sim_->dt_s();
   sim_->update_parameters(resolved.config);
   with_io([&] { recorder_->set_settings(resolved.output); });
+  if (sim_->dt_s() != previous_dt_s) {
+    stream_schedule_.configure(stream_settings_, sim_->time_s(), sim_->dt_s());
+  }
   scene_ = std::move(updated);
   environment_.logger.info("run " + run_id_ + " parameters at t = " + format_time(sim_->time_s()) +
                            ": " + change);
@@ -339,8 +375,9 @@ v1::CheckpointReply RunSession::checkpoint(const std::string& name) {
 
 v1::StreamSettings RunSession::configure_stream(const v1::StreamSettings& requested,
                                                 std::string_view field_path) {
-  stream_settings_ = resolve_stream_settings(requested, run_id_, sim_->config().domain, field_path);
-  stream_schedule_.configure(stream_settings_, sim_->time_s());
+  stream_settings_ = resolve_stream_settings(requested, run_id_, sim_->config().domain,
+                                             stream_bounds(), field_path);
+  stream_schedule_.configure(stream_settings_, sim_->time_s(), sim_->dt_s());
   return stream_settings_;
 }
 

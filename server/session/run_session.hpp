@@ -3,6 +3,7 @@
 // machine of service.proto's RunState, the step target, the Step waiting for it, and the stream.
 // Everything here runs on the worker thread; the router only ever reads the RunStatus snapshot.
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -33,13 +34,16 @@ struct RunEnvironment {
   zmq::context_t& context;
   std::filesystem::path data_dir;  // canonical
   std::int64_t max_particles;
+  double max_run_memory_bytes;
+  std::size_t max_stream_frame_bytes;
   Logger& logger;
   CoreShare cores;
+  // Worker threads that have not ended yet, so that a stop can tell whether runs are still busy.
+  std::atomic<int> live_workers = 0;
 };
 
 struct SceneSource {
-  v1::Scene scene;  // with the CreateRun overrides applied
-  scene::ResolvedScene resolved;
+  v1::Scene scene;  // with the CreateRun overrides applied; resolved on the run's thread
 };
 struct CheckpointSource {
   std::filesystem::path path;  // inside the data directory, checked to exist
@@ -75,9 +79,10 @@ class RunSession {
   RunSession(RunEnvironment& environment, std::string run_id, RunStatus& status);
   ~RunSession();
 
-  // Builds the Simulation (inserting particles or loading the checkpoint) and its output file,
-  // then answers the launching request. Throws when the run cannot start; nothing is left on
-  // disk then.
+  // Resolves the scene, checks its estimated size against the server's limits, builds the
+  // Simulation (inserting particles or loading the checkpoint) and its output file, then answers
+  // the launching request. Throws when the run cannot start (CancelledError when a
+  // CancellationScope on this thread was cancelled); nothing is left on disk then.
   void open(RunLaunch& launch);
   // Answers a Step still waiting (with `reason`) and finishes the output file.
   void close(const std::string& reason);
@@ -121,6 +126,12 @@ class RunSession {
   // Every change of state_ goes through here, so that the core share counts the stepping runs.
   void set_state(v1::RunState state);
   void take_core_share();
+  StreamBounds stream_bounds() const;
+  // RESOURCE_EXHAUSTED (scene.insertions) for a scene expected to insert over --max-particles.
+  void check_particle_estimate(const SimulationConfig& config) const;
+  // RESOURCE_EXHAUSTED at `field_path` for a scene whose estimated memory is over
+  // --max-run-memory.
+  void check_memory_estimate(const SimulationConfig& config, std::string_view field_path) const;
   void start_output(const OutputSettings& output, const std::string& created);
   void release_output();  // closes the output file's HDF5 handles, under the I/O lock
   void settle_state();    // after steps or a parameter change: finished, target reached

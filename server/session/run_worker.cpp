@@ -1,6 +1,7 @@
 #include "session/run_worker.hpp"
 
 #include "logging.hpp"
+#include "powderdem/cancellation.hpp"
 #include "protocol/status.hpp"
 #include "session/run_commands.hpp"
 
@@ -37,18 +38,18 @@ RunWorker::~RunWorker() {
 }
 
 void RunWorker::run(RunLaunch launch) {
+  ++environment_.live_workers;
+  struct Ended {
+    std::atomic<int>& live;
+    ~Ended() { --live; }
+  } ended{environment_.live_workers};
   try {
     RunSession session(environment_, run_id_, status_);
     try {
+      const CancellationScope cancellable(creation_cancelled_);
       session.open(launch);
     } catch (const std::exception& e) {
-      // Retired first, so that a client retrying at once finds the id free again.
-      const MailboxContents waiting = mailbox_.close();
-      const std::string why = "run '" + run_id_ + "' could not be created: " + e.what();
-      session.reply(launch.request, error_reply(e));
-      refuse(session, waiting.letters, why);
-      // A DeleteRun that came meanwhile finds no run to delete, like the requests above.
-      if (waiting.stop && waiting.stop->request) refuse(session, *waiting.stop->request, why);
+      abandon(session, launch, e);
       return;
     }
     loop(session);
@@ -57,6 +58,26 @@ void RunWorker::run(RunLaunch launch) {
     mailbox_.close();
     environment_.logger.error("run " + run_id_ + ": worker stopped: " + e.what());
   }
+}
+
+void RunWorker::abandon(RunSession& session, RunLaunch& launch, const std::exception& error) {
+  // Retired first, so that a client retrying at once finds the id free again.
+  const MailboxContents waiting = mailbox_.close();
+  if (dynamic_cast<const CancelledError*>(&error) != nullptr) {
+    // Only a stop order cancels, and it is in the mailbox: the DeleteRun that gave it succeeds.
+    const std::string reason = waiting.stop ? waiting.stop->reason : kShutdownReason;
+    const std::string why = "run '" + run_id_ + "' was stopped while being created: " + reason;
+    environment_.logger.info("run " + run_id_ + " creation cancelled: " + reason);
+    session.reply(launch.request, error_reply(v1::STATUS_CODE_FAILED_PRECONDITION, "", why));
+    refuse(session, waiting.letters, why);
+    if (waiting.stop && waiting.stop->request) session.answer_delete(*waiting.stop->request);
+    return;
+  }
+  const std::string why = "run '" + run_id_ + "' could not be created: " + error.what();
+  session.reply(launch.request, error_reply(error));
+  refuse(session, waiting.letters, why);
+  // A DeleteRun that came meanwhile finds no run to delete, like the requests above.
+  if (waiting.stop && waiting.stop->request) refuse(session, *waiting.stop->request, why);
 }
 
 void RunWorker::loop(RunSession& session) {

@@ -2,6 +2,7 @@
 // A run's thread: it opens the run, then takes its mailbox between chunks of steps and answers
 // each request there, from a state that is consistent because nothing steps meanwhile.
 
+#include <atomic>
 #include <string>
 #include <thread>
 
@@ -17,10 +18,14 @@ class RunWorker {
   RunWorker(const RunWorker&) = delete;
   RunWorker& operator=(const RunWorker&) = delete;
 
-  // False when the worker has retired and takes no more requests.
-  bool post(Letter letter) { return mailbox_.post(std::move(letter)); }
-  // False when the worker has retired: the order, and the request in it, are not taken.
-  bool stop(StopOrder order) { return mailbox_.order_stop(std::move(order)); }
+  // kClosed when the worker has retired and takes no more requests; kFull while too much waits.
+  PostResult post(Letter letter) { return mailbox_.post(std::move(letter)); }
+  // False when the worker has retired: the order, and the request in it, are not taken. A run
+  // still being created stops creating at its next check (between insertion attempts).
+  bool stop(StopOrder order) {
+    creation_cancelled_ = true;
+    return mailbox_.order_stop(std::move(order));
+  }
   // Once the worker takes no more requests (it failed to open, or stopped); joining it is then
   // quick.
   bool retired() const { return mailbox_.closed(); }
@@ -29,11 +34,15 @@ class RunWorker {
  private:
   void run(RunLaunch launch);
   void loop(RunSession& session);
+  // A failed or cancelled creation: answers the launching request, every request that waited
+  // for the run and a DeleteRun among them.
+  void abandon(RunSession& session, RunLaunch& launch, const std::exception& error);
 
   RunEnvironment& environment_;
   std::string run_id_;
   Mailbox mailbox_;
   RunStatus status_;
+  std::atomic<bool> creation_cancelled_ = false;
   std::thread thread_;  // last, so that it starts once everything above exists
 };
 

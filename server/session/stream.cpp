@@ -4,7 +4,9 @@
 #include <bit>
 #include <cstring>
 #include <limits>
+#include <sstream>
 
+#include "protocol/status.hpp"
 #include "protocol/validation.hpp"
 
 namespace powderdem::server {
@@ -33,18 +35,49 @@ void describe_array(v1::FrameHeader& header, std::string_view name, std::string_
 
 }  // namespace
 
+namespace {
+
+// Room for a frame's topic and serialized FrameHeader beside its payload.
+constexpr std::size_t kFrameHeaderAllowance = 4096;
+
+double require_interval(double interval_s, double dt_s, const std::string& field_path) {
+  require_non_negative(interval_s, field_path);
+  if (interval_s > 0.0 && interval_s < dt_s) {
+    std::ostringstream message;
+    message << "must be 0 (off) or at least the run's time step " << dt_s << " s, got "
+            << interval_s << " s";
+    throw_invalid(field_path, message.str());
+  }
+  return interval_s;
+}
+
+}  // namespace
+
 v1::StreamSettings resolve_stream_settings(const v1::StreamSettings& settings,
                                            std::string_view run_id, const Domain& domain,
+                                           const StreamBounds& bounds,
                                            std::string_view field_path) {
   const std::string field(field_path);
   v1::StreamSettings out;
   out.set_run_id(std::string(run_id));
-  out.set_temperature_interval_s(
-      require_non_negative(settings.temperature_interval_s(), field + ".temperature_interval_s"));
-  out.set_diagnostics_interval_s(
-      require_non_negative(settings.diagnostics_interval_s(), field + ".diagnostics_interval_s"));
-  *out.mutable_temperature_grid() =
-      to_proto(resolve_grid(settings.temperature_grid(), domain, field + ".temperature_grid"));
+  out.set_temperature_interval_s(require_interval(settings.temperature_interval_s(), bounds.dt_s,
+                                                  field + ".temperature_interval_s"));
+  out.set_diagnostics_interval_s(require_interval(settings.diagnostics_interval_s(), bounds.dt_s,
+                                                  field + ".diagnostics_interval_s"));
+  const io::TemperatureGrid grid =
+      resolve_grid(settings.temperature_grid(), domain, field + ".temperature_grid");
+  // A temperature frame carries a float32 mean and an int32 count per bin, plus its header.
+  const std::size_t payload_bytes =
+      static_cast<std::size_t>(grid.nx) * static_cast<std::size_t>(grid.nz) * 8;
+  if (out.temperature_interval_s() > 0.0 &&
+      payload_bytes + kFrameHeaderAllowance > bounds.max_frame_bytes) {
+    throw_status(v1::STATUS_CODE_INVALID_ARGUMENT, field + ".temperature_grid",
+                 "a temperature frame of " + std::to_string(grid.nx) + " x " +
+                     std::to_string(grid.nz) + " bins takes " + std::to_string(payload_bytes) +
+                     " bytes, over the server's stream frame limit of " +
+                     std::to_string(bounds.max_frame_bytes) + " bytes (--max-stream-frame)");
+  }
+  *out.mutable_temperature_grid() = to_proto(grid);
   return out;
 }
 
@@ -57,10 +90,10 @@ std::string_view topic_name(Topic topic) {
   return "events";
 }
 
-void StreamSchedule::configure(const v1::StreamSettings& settings, double time_s) {
+void StreamSchedule::configure(const v1::StreamSettings& settings, double time_s, double dt_s) {
   // An interval of 0 turns its topic off: an infinite interval is never due.
-  auto interval = [](double interval_s) {
-    return interval_s > 0.0 ? interval_s : std::numeric_limits<double>::infinity();
+  auto interval = [dt_s](double interval_s) {
+    return interval_s > 0.0 ? std::max(interval_s, dt_s) : std::numeric_limits<double>::infinity();
   };
   temperature_.restart(time_s, interval(settings.temperature_interval_s()));
   diagnostics_.restart(time_s, interval(settings.diagnostics_interval_s()));

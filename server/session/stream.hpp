@@ -17,11 +17,19 @@
 
 namespace powderdem::server {
 
+// What a run's stream settings are checked against.
+struct StreamBounds {
+  double dt_s;                  // the run's time step: no topic is due more often
+  std::size_t max_frame_bytes;  // --max-stream-frame
+};
+
 // The settings with the run id and a resolved temperature grid; INVALID_ARGUMENT under
-// `field_path` for negative or non-finite intervals and a bad grid.
+// `field_path` for a non-finite interval, one neither 0 (off) nor at least the time step (a
+// topic is published at most once a step), a bad grid and one whose frame would be larger than
+// the frame cap.
 v1::StreamSettings resolve_stream_settings(const v1::StreamSettings& settings,
                                            std::string_view run_id, const Domain& domain,
-                                           std::string_view field_path);
+                                           const StreamBounds& bounds, std::string_view field_path);
 
 enum class Topic { kTemperature, kDiagnostics, kEvents };
 std::string_view topic_name(Topic topic);
@@ -29,7 +37,10 @@ std::string_view topic_name(Topic topic);
 // When the periodic topics are next due.
 class StreamSchedule {
  public:
-  void configure(const v1::StreamSettings& settings, double time_s);
+  // Counts anew from time_s. An interval under the time step dt_s counts as dt_s, so that the
+  // due times advance by at least a step and their count stays within the run's step count
+  // (the time step may have grown since the settings were checked).
+  void configure(const v1::StreamSettings& settings, double time_s, double dt_s);
   bool due(Topic topic, const Simulation& sim) const;
   // After publishing `topic` at the simulation's current time.
   void published(Topic topic, const Simulation& sim);

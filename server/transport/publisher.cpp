@@ -8,40 +8,60 @@
 
 namespace powderdem::server {
 
-Publisher::Publisher(zmq::context_t& context, zmq::socket_t stream, Logger& logger)
-    : stream_(std::move(stream)), frames_(context, zmq::socket_type::pull), logger_(logger) {
+Publisher::Publisher(zmq::context_t& context, zmq::socket_t stream, PeerLedger subscribers,
+                     Logger& logger)
+    : stream_(std::move(stream)),
+      subscribers_(std::move(subscribers)),
+      frames_(context, zmq::socket_type::pull),
+      logger_(logger) {
   frames_.bind(kPublisherEndpoint);
 }
 
 void Publisher::run(zmq::socket_t& control) {
   zmq::pollitem_t items[] = {{control.handle(), 0, ZMQ_POLLIN, 0},
                              {frames_.handle(), 0, ZMQ_POLLIN, 0},
-                             {stream_.handle(), 0, ZMQ_POLLIN, 0}};
+                             {stream_.handle(), 0, ZMQ_POLLIN, 0},
+                             {subscribers_.monitor().handle(), 0, ZMQ_POLLIN, 0}};
   while (true) {
-    poll_sockets(items, std::chrono::milliseconds(-1));
+    // The timeout bounds how far past its limit a peer sending to the stream socket gets.
+    poll_sockets(items, std::chrono::milliseconds(10));
     if (items[0].revents & ZMQ_POLLIN) return;
-    if (items[1].revents & ZMQ_POLLIN) {
-      // Drain in batches so that subscriptions are still read under a flood of frames.
-      for (int n = 0; n < 256; ++n) {
-        std::vector<zmq::message_t> frames = receive_multipart(frames_);
-        if (frames.empty()) break;
-        for (std::size_t f = 0; f < frames.size(); ++f) {
-          const bool last = f + 1 == frames.size();
-          // An XPUB never blocks: past a subscriber's high-water mark it drops the message.
-          stream_.send(frames[f], last ? zmq::send_flags::dontwait
-                                       : zmq::send_flags::sndmore | zmq::send_flags::dontwait);
-        }
-      }
+    if (items[3].revents & ZMQ_POLLIN) subscribers_.take_events();
+    if (items[1].revents & ZMQ_POLLIN) forward_frames();
+    if (items[2].revents & ZMQ_POLLIN) take_subscriptions();
+    subscribers_.enforce();
+  }
+}
+
+void Publisher::forward_frames() {
+  // In batches, so that subscriptions are still read under a flood of frames.
+  for (int n = 0; n < 256; ++n) {
+    std::vector<zmq::message_t> frames = receive_multipart(frames_);
+    if (frames.empty()) return;
+    std::size_t bytes = 0;
+    for (const zmq::message_t& frame : frames) bytes += frame.size();
+    subscribers_.publish(frames.front().to_string_view(), bytes);
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+      const bool last = f + 1 == frames.size();
+      // An XPUB never blocks: past a subscriber's high-water mark it drops the message.
+      stream_.send(frames[f], last ? zmq::send_flags::dontwait
+                                   : zmq::send_flags::sndmore | zmq::send_flags::dontwait);
     }
-    if (items[2].revents & ZMQ_POLLIN) {
-      for (std::vector<zmq::message_t> frames = receive_multipart(stream_); !frames.empty();
-           frames = receive_multipart(stream_)) {
-        const std::string_view subscription = frames.front().to_string_view();
-        if (subscription.empty() || !logger_.enabled(LogLevel::kDebug)) continue;
-        const bool subscribe = subscription.front() == '\x01';
-        logger_.debug(std::string(subscribe ? "stream subscribe" : "stream unsubscribe") +
-                      " topic=\"" + printable(subscription.substr(1), 128) + "\"");
-      }
+  }
+}
+
+void Publisher::take_subscriptions() {
+  for (std::vector<zmq::message_t> frames = receive_multipart(stream_); !frames.empty();
+       frames = receive_multipart(stream_)) {
+    for (zmq::message_t& frame : frames) {
+      const std::string_view message = frame.to_string_view();
+      const int connection = source_descriptor(frame);
+      subscribers_.took_message(connection);
+      subscribers_.subscription(connection, message);
+      if (message.empty() || !logger_.enabled(LogLevel::kDebug)) continue;
+      const bool subscribe = message.front() == '\x01';
+      logger_.debug(std::string(subscribe ? "stream subscribe" : "stream unsubscribe") +
+                    " topic=\"" + printable(message.substr(1), 128) + "\"");
     }
   }
 }

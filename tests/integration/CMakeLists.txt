@@ -31,3 +31,14 @@ foreach(test_file ${integration_tests})
     TIMEOUT 180
     ENVIRONMENT "PYTHONPATH=${client_pythonpath}:${PROJECT_SOURCE_DIR}/tests/support;POWDERDEMD=$<TARGET_FILE:powderdemd>;POWDERDEM=$<TARGET_FILE:powderdem>;POWDERDEM_SCENE_DIR=${PROJECT_SOURCE_DIR}/scenes;PYTHONDONTWRITEBYTECODE=1;${powderdem_test_environment}")
 endforeach()
+
+# The soak (label soak, and slow so that the default `ctest -LE slow` leaves it out): a long
+# session of runs and clients that come and go, reporting memory and Ping latency. Its duration
+# is POWDERDEM_SOAK_S seconds (default 3600), e.g. POWDERDEM_SOAK_S=120 ctest -L soak.
+add_test(NAME soak.server
+  COMMAND ${POWDERDEM_PYTHON} soak_server.py
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(soak.server PROPERTIES
+  LABELS "soak;slow"
+  TIMEOUT 90000
+  ENVIRONMENT "PYTHONPATH=${client_pythonpath}:${PROJECT_SOURCE_DIR}/tests/support;POWDERDEMD=$<TARGET_FILE:powderdemd>;POWDERDEM_SCENE_DIR=${PROJECT_SOURCE_DIR}/scenes;PYTHONDONTWRITEBYTECODE=1")

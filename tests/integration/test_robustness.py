@@ -369,7 +369,8 @@ class BadValuesTest(RobustnessTestCase):
 
     def test_requests_to_a_run_that_fails_to_create_are_all_answered(self):
         # Sizes from 20 to 40 um: the estimate (999) passes the limit, the 1031 spheres this seed
-        # places do not, so the run fails only after insertion, while the requests behind it wait.
+        # places do not, so the run fails only after insertion, while the request behind it
+        # waits. (A DeleteRun meanwhile would cancel the creation: test_server_limits.py.)
         d_min, d_max = 20e-6, 40e-6
         mean_cube = (d_max**4 - d_min**4) / (4 * (d_max - d_min))
         region = {"lower_m": {"x": 0, "y": 0, "z": 0}, "upper_m": {"x": 1e-3, "y": 5e-4, "z": 1e-3}}
@@ -391,13 +392,11 @@ class BadValuesTest(RobustnessTestCase):
         create.create_run.run_id = "doomed"
         configure = request("configure_stream", request_id="configure")
         configure.configure_stream.settings.run_id = "doomed"
-        delete = request("delete_run", request_id="delete")
-        delete.delete_run.run_id = "doomed"
-        for message in (create, configure, delete):
+        for message in (create, configure):
             self.raw.send(message.SerializeToString())
-        received = self.raw.receive_all(3, timeout_s=10)
+        received = self.raw.receive_all(2, timeout_s=10)
         answered = sorted(reply.request_id for reply in received)
-        self.assertEqual(answered, ["configure", "create", "delete"])
+        self.assertEqual(answered, ["configure", "create"])
         self.assertFalse(self.raw.socket.poll(500), "one reply per request")
         replies = {reply.request_id: reply for reply in received}
         self.assert_error(
@@ -409,7 +408,6 @@ class BadValuesTest(RobustnessTestCase):
             service_pb2.STATUS_CODE_NOT_FOUND,
             "configure_stream.settings.run_id",
         )
-        self.assert_error(replies["delete"], service_pb2.STATUS_CODE_NOT_FOUND, "delete_run.run_id")
         self.assertNotIn("doomed", [run.run_id for run in self.client.list_runs()])
         self.assert_server_healthy()
 

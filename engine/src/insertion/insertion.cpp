@@ -8,6 +8,7 @@
 
 #include "geometry/periodic_box.hpp"
 #include "insertion/random.hpp"
+#include "powderdem/cancellation.hpp"
 
 namespace powderdem {
 namespace {
@@ -139,6 +140,7 @@ InsertionReport::Entry insert_random_box(const SimulationConfig& config,
   std::int64_t count = 0;
   std::int64_t attempts = 0;
   while (total < spec.target_volume_m3 && attempts < spec.max_attempts) {
+    throw_if_cancelled();
     // The share furthest below its fraction of the volume placed so far goes next.
     std::size_t share = 0;
     double lag = std::numeric_limits<double>::infinity();

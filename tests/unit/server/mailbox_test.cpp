@@ -13,7 +13,7 @@ RequestContext context_of(std::string request_id) {
 
 TEST(Mailbox, CloseHandsBackTheLettersAndTheStopOrder) {
   Mailbox mailbox;
-  ASSERT_TRUE(mailbox.post({context_of("query"), v1::Request()}));
+  ASSERT_EQ(mailbox.post({context_of("query"), v1::Request()}), PostResult::kPosted);
   // A DeleteRun while the run is still being created: the worker has not taken it.
   ASSERT_TRUE(mailbox.order_stop({"the run was deleted", context_of("delete")}));
   const MailboxContents left = mailbox.close();
@@ -27,11 +27,30 @@ TEST(Mailbox, CloseHandsBackTheLettersAndTheStopOrder) {
 TEST(Mailbox, RefusesLettersAndStopOrdersOnceClosed) {
   Mailbox mailbox;
   EXPECT_FALSE(mailbox.close().stop);
-  EXPECT_FALSE(mailbox.post({context_of("query"), v1::Request()}));
+  EXPECT_EQ(mailbox.post({context_of("query"), v1::Request()}), PostResult::kClosed);
   EXPECT_FALSE(mailbox.order_stop({"the run was deleted", context_of("delete")}));
   const MailboxContents left = mailbox.close();
   EXPECT_TRUE(left.letters.empty());
   EXPECT_FALSE(left.stop);
+}
+
+TEST(Mailbox, RefusesLettersPastItsBoundUntilTheyAreTaken) {
+  Mailbox mailbox(3, 1 << 20);
+  for (int n = 0; n < 3; ++n) {
+    ASSERT_EQ(mailbox.post({context_of("query"), v1::Request()}), PostResult::kPosted);
+  }
+  EXPECT_EQ(mailbox.post({context_of("query"), v1::Request()}), PostResult::kFull);
+  EXPECT_EQ(mailbox.take(std::chrono::steady_clock::now()).letters.size(), 3u);
+  EXPECT_EQ(mailbox.post({context_of("query"), v1::Request()}), PostResult::kPosted);
+}
+
+TEST(Mailbox, BoundsTheBytesWaiting) {
+  Mailbox mailbox(100, 1000);
+  v1::Request large;
+  large.set_client_id(std::string(600, 'x'));
+  EXPECT_EQ(mailbox.post({context_of("first"), large}), PostResult::kPosted);
+  EXPECT_EQ(mailbox.post({context_of("second"), large}), PostResult::kFull);
+  EXPECT_EQ(mailbox.post({context_of("small"), v1::Request()}), PostResult::kPosted);
 }
 
 TEST(Mailbox, TheFirstStopOrderWins) {

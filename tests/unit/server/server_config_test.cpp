@@ -27,6 +27,17 @@ TEST(ServerConfig, ParsesEveryOption) {
   EXPECT_FALSE(c.curve_enabled());
 }
 
+TEST(ServerConfig, ParsesTheLimits) {
+  const ServerConfig c =
+      parse({"--max-run-memory", "2GiB", "--max-peer-backlog", "8MiB", "--max-subscriptions", "9",
+             "--max-stream-frame", "1MiB", "--stop-timeout", "2.5"});
+  EXPECT_EQ(c.max_run_memory_bytes, std::size_t{2} << 30);
+  EXPECT_EQ(c.max_peer_backlog_bytes, std::size_t{8} << 20);
+  EXPECT_EQ(c.max_subscriptions, 9u);
+  EXPECT_EQ(c.max_stream_frame_bytes, std::size_t{1} << 20);
+  EXPECT_EQ(c.stop_timeout_s, 2.5);
+}
+
 TEST(ServerConfig, DefaultsAreLoopbackAndBounded) {
   const ServerConfig c = parse({"--data-dir", "/d"});
   EXPECT_EQ(c.bind_endpoint, "tcp://127.0.0.1:5555");
@@ -35,6 +46,11 @@ TEST(ServerConfig, DefaultsAreLoopbackAndBounded) {
   EXPECT_EQ(c.max_particles, 200'000);
   EXPECT_EQ(c.max_message_bytes, 64u << 20);
   EXPECT_EQ(c.max_threads_per_run, 0);  // no cap
+  EXPECT_EQ(c.max_run_memory_bytes, std::size_t{4} << 30);
+  EXPECT_EQ(c.max_peer_backlog_bytes, std::size_t{128} << 20);
+  EXPECT_EQ(c.max_subscriptions, 256u);
+  EXPECT_EQ(c.max_stream_frame_bytes, std::size_t{16} << 20);
+  EXPECT_EQ(c.stop_timeout_s, 10.0);
   EXPECT_FALSE(c.allow_shutdown);
   EXPECT_NO_THROW(validate_server_config(c));
 }
@@ -45,6 +61,10 @@ TEST(ServerConfig, BadArgumentsAreUsageErrors) {
   EXPECT_THROW(parse({"--max-runs", "0"}), UsageError);
   EXPECT_THROW(parse({"--max-runs", "3x"}), UsageError);
   EXPECT_THROW(parse({"--log-level", "loud"}), UsageError);
+  EXPECT_THROW(parse({"--stop-timeout", "-1"}), UsageError);
+  EXPECT_THROW(parse({"--stop-timeout", "1e9"}), UsageError);  // a wait that would not end
+  EXPECT_THROW(parse({"--stop-timeout", "nan"}), UsageError);
+  EXPECT_THROW(parse({"--max-run-memory", "0"}), UsageError);
   EXPECT_THROW(validate_server_config(parse({})), UsageError);  // no data dir
 }
 

@@ -68,7 +68,7 @@ TEST(StreamSchedule, DueAtMultiplesOfTheInterval) {
   v1::StreamSettings settings;
   settings.set_temperature_interval_s(1e-5);  // every 10 steps
   StreamSchedule schedule;
-  schedule.configure(settings, sim.time_s());
+  schedule.configure(settings, sim.time_s(), sim.dt_s());
   EXPECT_EQ(schedule.steps_until_due(sim), 10);
   EXPECT_FALSE(schedule.due(Topic::kTemperature, sim));
   EXPECT_FALSE(schedule.due(Topic::kDiagnostics, sim));  // off
@@ -82,19 +82,70 @@ TEST(StreamSchedule, DueAtMultiplesOfTheInterval) {
   EXPECT_EQ(schedule.steps_until_due(sim), 5);
 }
 
+TEST(StreamSchedule, AnIntervalUnderTheTimeStepIsDueOnceAStep) {
+  // The time step may grow past an interval after it was checked; the schedule then counts in
+  // steps instead of overflowing its count of due times.
+  Simulation sim = small_simulation();
+  v1::StreamSettings settings;
+  settings.set_diagnostics_interval_s(1e-300);
+  StreamSchedule schedule;
+  schedule.configure(settings, sim.time_s(), sim.dt_s());
+  for (int step = 0; step < 20; ++step) {
+    EXPECT_EQ(schedule.steps_until_due(sim), 1);
+    sim.step(1);
+    ASSERT_TRUE(schedule.due(Topic::kDiagnostics, sim));
+    schedule.published(Topic::kDiagnostics, sim);
+  }
+}
+
+const StreamBounds kBounds{1e-6, std::size_t{16} << 20};
+
 TEST(StreamSettings, IntervalsMustBeNonNegative) {
   v1::StreamSettings settings;
   settings.set_diagnostics_interval_s(-1.0);
   try {
-    resolve_stream_settings(settings, "r1", Domain(), "create_run.stream");
+    resolve_stream_settings(settings, "r1", Domain(), kBounds, "create_run.stream");
     FAIL();
   } catch (const RequestError& e) {
     EXPECT_EQ(e.field_path(), "create_run.stream.diagnostics_interval_s");
   }
   settings.set_diagnostics_interval_s(1e-3);
-  const v1::StreamSettings resolved = resolve_stream_settings(settings, "r1", Domain(), "s");
+  const v1::StreamSettings resolved =
+      resolve_stream_settings(settings, "r1", Domain(), kBounds, "s");
   EXPECT_EQ(resolved.run_id(), "r1");
   EXPECT_GT(resolved.temperature_grid().nx(), 0);
+}
+
+TEST(StreamSettings, IntervalsUnderTheTimeStepAreRefused) {
+  v1::StreamSettings settings;
+  settings.set_temperature_interval_s(1e-300);
+  try {
+    resolve_stream_settings(settings, "r1", Domain(), kBounds, "create_run.stream");
+    FAIL();
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.field_path(), "create_run.stream.temperature_interval_s");
+    EXPECT_NE(std::string(e.what()).find("time step 1e-06 s"), std::string::npos) << e.what();
+  }
+  settings.set_temperature_interval_s(kBounds.dt_s);  // once a step
+  EXPECT_EQ(
+      resolve_stream_settings(settings, "r1", Domain(), kBounds, "s").temperature_interval_s(),
+      kBounds.dt_s);
+}
+
+TEST(StreamSettings, TemperatureFramesOverTheCapAreRefused) {
+  v1::StreamSettings settings;
+  settings.set_temperature_interval_s(1e-3);
+  settings.mutable_temperature_grid()->set_nx(1024);
+  settings.mutable_temperature_grid()->set_nz(1024);  // 8 MiB of payload
+  const StreamBounds small_frames{1e-6, std::size_t{1} << 20};
+  try {
+    resolve_stream_settings(settings, "r1", Domain(), small_frames, "configure_stream.settings");
+    FAIL();
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.field_path(), "configure_stream.settings.temperature_grid");
+    EXPECT_NE(std::string(e.what()).find("--max-stream-frame"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(resolve_stream_settings(settings, "r1", Domain(), kBounds, "s"));
 }
 
 TEST(StepTarget, StepsAndTimes) {

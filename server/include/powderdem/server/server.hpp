@@ -31,9 +31,13 @@ class Server {
   const ConnectionInfo& connection() const;
   // Thread-safe and returns at once; wait() then returns once every run has stopped.
   void stop();
-  // Whether the server has stopped serving (after stop() or a Shutdown request).
+  // Whether the server has stopped serving (after stop() or a Shutdown request); its runs may
+  // still be stopping.
   bool stopped() const;
+  // Returns once every run has stopped and every thread has ended.
   void wait();
+  // Runs whose threads have not ended yet (thread-safe).
+  int live_runs() const;
 
  private:
   struct Impl;

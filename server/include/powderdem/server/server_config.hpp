@@ -21,7 +21,14 @@ struct ServerConfig {
   std::size_t max_runs = 4;
   std::int64_t max_particles = 200'000;
   std::size_t max_message_bytes = 64u << 20;
-  int max_threads_per_run = 0;  // 0: no cap; the cores are shared between the stepping runs
+  // A run whose scene is estimated (powderdem/estimates.hpp) to need more is refused.
+  std::size_t max_run_memory_bytes = std::size_t{4} << 30;
+  // Per connection: unread replies or stream frames beyond this disconnect the peer.
+  std::size_t max_peer_backlog_bytes = std::size_t{128} << 20;
+  std::size_t max_subscriptions = 256;  // per stream connection
+  std::size_t max_stream_frame_bytes = std::size_t{16} << 20;
+  double stop_timeout_s = 10.0;  // SIGTERM/SIGINT: runs not stopped by then are abandoned
+  int max_threads_per_run = 0;   // 0: no cap; the cores are shared between the stepping runs
   bool allow_shutdown = false;
   // CURVE: all three or none.
   std::filesystem::path curve_secret_key_file;
@@ -49,6 +56,8 @@ void validate_server_config(const ServerConfig& config);
 
 // "64MiB", "512KiB", "1GiB", "1048576" (bytes). Throws UsageError.
 std::size_t parse_byte_size(std::string_view text);
+// "1.5 GiB (1610612736 bytes)", for messages that state a limit or an estimate.
+std::string describe_bytes(double bytes);
 
 // Whether a bind endpoint is reachable from this machine only: tcp on 127.0.0.0/8, ::1 or
 // localhost, and ipc or inproc.

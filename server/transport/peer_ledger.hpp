@@ -1,0 +1,89 @@
+#pragma once
+// What one socket's TCP peers make the server hold, in bytes, and the disconnection of a peer
+// that makes it hold too much. ZeroMQ delivers a multipart message only once every part has
+// arrived, and bounds its queues in messages, not bytes; so a request of many frames, replies a
+// client never reads, or frames for a subscriber that never reads would otherwise be buffered
+// without limit. The kernel counts, per connection, the bytes received and the bytes the peer
+// acknowledged (TCP_INFO); the ledger compares them with what the owning thread took from the
+// connection and queued towards it, and shuts down (shutdown(2)) a connection past its limit,
+// which makes ZeroMQ drop the connection and everything it holds for it. Connections are learnt
+// from the socket's monitor; a message names its connection by ZMQ_SRCFD. Not thread-safe: it
+// belongs to the thread that owns the socket. Non-TCP connections (ipc) are not tracked.
+
+#include <cstdint>
+#include <map>
+#include <set>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+
+#include <zmq.hpp>
+
+namespace powderdem::server {
+
+class Logger;
+
+// The descriptor of the connection a received frame came from (ZMQ_SRCFD), or -1 when it has
+// none (a frame the socket made itself, an inproc peer).
+int source_descriptor(zmq::message_t& frame);
+
+struct PeerLimits {
+  // Bytes received from a connection and not yet taken as a whole message (a message still
+  // arriving, or several queued), beyond the kernel's receive buffer.
+  std::uint64_t max_unfinished_bytes = 0;
+  // Bytes queued towards a connection and not yet acknowledged by its peer.
+  std::uint64_t max_backlog_bytes = 0;
+  // Subscriptions held by one connection (stream socket only; 0: not counted).
+  std::size_t max_subscriptions = 0;
+};
+
+class PeerLedger {
+ public:
+  // Starts monitoring `socket`; call before it binds, so that no connection is missed.
+  PeerLedger(zmq::context_t& context, zmq::socket_t& socket, std::string name, PeerLimits limits,
+             Logger& logger);
+
+  // To poll beside the owner's other sockets; take_events() when it is readable.
+  zmq::socket_t& monitor() { return monitor_; }
+  void take_events();
+
+  // A whole message from connection `fd` (its ZMQ_SRCFD) was taken: what the connection sent
+  // so far is accounted for. `routing_id` (a ROUTER's first frame) names the connection for
+  // replies.
+  void took_message(int fd, std::string_view routing_id = {});
+  // `bytes` are about to be queued towards the connection of `routing_id`. False when the peer
+  // is over its backlog: it is disconnected, and the bytes should be dropped.
+  bool queue_reply(std::string_view routing_id, std::size_t bytes);
+  // A stream message of `bytes` under `topic` is about to be published; every subscriber it
+  // reaches is charged, and disconnected when over its backlog.
+  void publish(std::string_view topic, std::size_t bytes);
+  // A subscription message (XPUB: "\x01topic" or "\x00topic") from connection `fd`.
+  void subscription(int fd, std::string_view message);
+  // Disconnects every connection with more unfinished bytes than allowed; call often (the
+  // owner's poll timeout bounds how far past the limit a fast sender gets). Backlogs are checked
+  // as bytes are queued.
+  void enforce();
+
+ private:
+  struct Connection {
+    std::string peer;  // "address:port", for the log and to tell a reused descriptor apart
+    std::uint64_t taken_bytes = 0;
+    std::uint64_t queued_bytes = 0;
+    std::multiset<std::string> subscriptions;
+    bool disconnected = false;
+  };
+
+  void accepted(int fd);
+  void closed(int fd);
+  bool charge(int fd, Connection& connection, std::size_t bytes);
+  void disconnect(int fd, Connection& connection, const std::string& why);
+
+  zmq::socket_t monitor_;
+  std::string name_;
+  PeerLimits limits_;
+  Logger& logger_;
+  std::map<int, Connection> connections_;
+  std::unordered_map<std::string, int> routing_ids_;
+};
+
+}  // namespace powderdem::server
