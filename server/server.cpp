@@ -118,10 +118,12 @@ struct Server::Impl {
     // Watching the connections before binding, so that none is missed.
     PeerLedger request_peers(context, requests, "request",
                              {.max_unfinished_bytes = transport_limit,
+                              .unfinished_limit_source = "twice --max-message-bytes",
                               .max_backlog_bytes = config.max_peer_backlog_bytes},
                              logger);
     PeerLedger subscribers(context, stream, "stream",
                            {.max_unfinished_bytes = 2 * kMaxSubscriptionBytes,
+                            .unfinished_limit_source = "twice the subscription message limit",
                             .max_backlog_bytes = config.max_peer_backlog_bytes,
                             .max_subscriptions = config.max_subscriptions},
                            logger);

@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 #include <zmq.h>
 
+#include <cstdio>
 #include <cstring>
 #include <optional>
 
@@ -37,16 +38,19 @@ std::string peer_of(int fd) {
   sockaddr_storage address{};
   socklen_t length = sizeof address;
   if (getpeername(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0) return {};
-  char text[INET6_ADDRSTRLEN] = {};
+  char host[INET6_ADDRSTRLEN] = {};
+  char text[INET6_ADDRSTRLEN + 16] = {};
   if (address.ss_family == AF_INET) {
     const auto* v4 = reinterpret_cast<const sockaddr_in*>(&address);
-    inet_ntop(AF_INET, &v4->sin_addr, text, sizeof text);
-    return std::string(text) + ":" + std::to_string(ntohs(v4->sin_port));
+    inet_ntop(AF_INET, &v4->sin_addr, host, sizeof host);
+    std::snprintf(text, sizeof text, "%s:%u", host, unsigned{ntohs(v4->sin_port)});
+    return text;
   }
   if (address.ss_family == AF_INET6) {
     const auto* v6 = reinterpret_cast<const sockaddr_in6*>(&address);
-    inet_ntop(AF_INET6, &v6->sin6_addr, text, sizeof text);
-    return "[" + std::string(text) + "]:" + std::to_string(ntohs(v6->sin6_port));
+    inet_ntop(AF_INET6, &v6->sin6_addr, host, sizeof host);
+    std::snprintf(text, sizeof text, "[%s]:%u", host, unsigned{ntohs(v6->sin6_port)});
+    return text;
   }
   return {};
 }
@@ -183,7 +187,8 @@ void PeerLedger::enforce() {
       disconnect(fd, connection,
                  "it sent " + std::to_string(unfinished) +
                      " bytes not yet taken as whole messages, over the limit of " +
-                     std::to_string(limits_.max_unfinished_bytes) + " bytes");
+                     std::to_string(limits_.max_unfinished_bytes) + " bytes (" +
+                     limits_.unfinished_limit_source + ")");
     }
   }
 }

@@ -31,6 +31,7 @@ struct PeerLimits {
   // Bytes received from a connection and not yet taken as a whole message (a message still
   // arriving, or several queued), beyond the kernel's receive buffer.
   std::uint64_t max_unfinished_bytes = 0;
+  std::string unfinished_limit_source;  // where the figure comes from, for the log
   // Bytes queued towards a connection and not yet acknowledged by its peer.
   std::uint64_t max_backlog_bytes = 0;
   // Subscriptions held by one connection (stream socket only; 0: not counted).
