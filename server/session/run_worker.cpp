@@ -29,6 +29,7 @@ RunWorker::RunWorker(RunEnvironment& environment, RunLaunch launch)
     creating.set_scene_name(source->scene.name());
   }
   status_.set(std::move(creating));
+  ++environment_.live_workers;
   thread_ = std::thread([this, launch = std::move(launch)]() mutable { run(std::move(launch)); });
 }
 
@@ -38,7 +39,7 @@ RunWorker::~RunWorker() {
 }
 
 void RunWorker::run(RunLaunch launch) {
-  ++environment_.live_workers;
+  // Counted up by the constructor, before the thread started.
   struct Ended {
     std::atomic<int>& live;
     ~Ended() { --live; }
