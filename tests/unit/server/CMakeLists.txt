@@ -1,6 +1,7 @@
 powderdem_add_gtest(server_unit_tests LABELS unit
   SOURCES connection_file_test.cpp conversions_test.cpp core_share_test.cpp curve_auth_test.cpp
-          envelope_test.cpp mailbox_test.cpp particle_selection_test.cpp server_config_test.cpp
+          envelope_test.cpp mailbox_test.cpp particle_selection_test.cpp peer_ledger_test.cpp
+          server_config_test.cpp
           status_test.cpp stream_test.cpp temperature_grid_test.cpp validation_test.cpp
   LIBS powderdem_server_internal)
 

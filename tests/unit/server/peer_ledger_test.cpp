@@ -1,0 +1,115 @@
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "logging.hpp"
+#include "transport/frames.hpp"
+#include "transport/peer_ledger.hpp"
+
+namespace powderdem::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+// Long enough for loopback traffic to arrive; a test waits the short one only to see nothing.
+constexpr std::chrono::milliseconds kLong(2000);
+constexpr std::chrono::milliseconds kShort(200);
+
+// A socket bound on a loopback port with its ledger, the way server.cpp sets them up.
+struct Watched {
+  Watched(zmq::context_t& context, zmq::socket_type type, PeerLimits limits)
+      : socket(context, type), log(), logger(LogLevel::kWarn, log) {
+    if (type == zmq::socket_type::xpub) socket.set(zmq::sockopt::xpub_verboser, 1);
+    ledger.emplace(context, socket, "test", limits, logger);
+    socket.bind("tcp://127.0.0.1:*");
+    endpoint = socket.get(zmq::sockopt::last_endpoint);
+  }
+
+  // Runs the owner's loop (events, what `serve` makes of each message, enforce) until the log
+  // says `text` or `limit` passes.
+  template <class Serve>
+  bool logs_within(std::string_view text, std::chrono::milliseconds limit, Serve serve) {
+    const auto deadline = Clock::now() + limit;
+    while (Clock::now() < deadline) {
+      ledger->take_events();
+      for (auto frames = receive_multipart(socket); !frames.empty();
+           frames = receive_multipart(socket)) {
+        serve(frames);
+      }
+      ledger->enforce();
+      if (log.str().find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
+
+  zmq::socket_t socket;
+  std::ostringstream log;
+  Logger logger;
+  std::optional<PeerLedger> ledger;
+  std::string endpoint;
+};
+
+TEST(PeerLedger, ARequestOfManyFramesPastTheLimitIsCutOff) {
+  zmq::context_t context;
+  Watched router(context, zmq::socket_type::router,
+                 {.max_unfinished_bytes = 64 << 10, .unfinished_limit_source = "test"});
+  zmq::socket_t client(context, zmq::socket_type::dealer);
+  client.set(zmq::sockopt::linger, 0);
+  client.connect(router.endpoint);
+  // 16 MiB in 64 KiB frames, each within any per-frame limit; the owner never takes it whole.
+  const std::string frame(64 << 10, 'x');
+  for (int n = 0; n < 255; ++n) client.send(zmq::buffer(frame), zmq::send_flags::sndmore);
+  client.send(zmq::buffer(frame));
+  EXPECT_TRUE(router.logs_within("disconnected: it sent", kLong, [](auto&) {})) << router.log.str();
+}
+
+TEST(PeerLedger, WholeRequestsAreAccountedFor) {
+  zmq::context_t context;
+  Watched router(context, zmq::socket_type::router,
+                 {.max_unfinished_bytes = 64 << 10, .unfinished_limit_source = "test"});
+  zmq::socket_t client(context, zmq::socket_type::dealer);
+  client.set(zmq::sockopt::linger, 0);
+  client.connect(router.endpoint);
+  // 16 MiB in requests of 32 KiB, far over the limit and any receive buffer (net.ipv4.tcp_rmem),
+  // each taken as it comes: nothing unfinished piles up.
+  const std::string body(32 << 10, 'x');
+  int taken = 0;
+  for (int n = 0; n < 512; ++n) client.send(zmq::buffer(body));
+  router.logs_within("disconnected", kShort, [&](std::vector<zmq::message_t>& frames) {
+    router.ledger->took_message(source_descriptor(frames.front()), frames.front().to_string_view());
+    ++taken;
+  });
+  EXPECT_EQ(taken, 512);
+  EXPECT_EQ(router.log.str(), "");
+}
+
+TEST(PeerLedger, SubscriptionsPastTheCapDisconnectAndUnsubscribingFreesRoom) {
+  zmq::context_t context;
+  Watched stream(context, zmq::socket_type::xpub,
+                 {.max_unfinished_bytes = 8192,
+                  .unfinished_limit_source = "test",
+                  .max_backlog_bytes = 1 << 20,
+                  .max_subscriptions = 2});
+  zmq::socket_t subscriber(context, zmq::socket_type::sub);
+  subscriber.set(zmq::sockopt::linger, 0);
+  subscriber.connect(stream.endpoint);
+  auto count = [&](std::vector<zmq::message_t>& frames) {
+    for (zmq::message_t& frame : frames) {
+      stream.ledger->took_message(source_descriptor(frame));
+      stream.ledger->subscription(source_descriptor(frame), frame.to_string_view());
+    }
+  };
+  subscriber.set(zmq::sockopt::subscribe, "run/a/");
+  subscriber.set(zmq::sockopt::subscribe, "run/b/");
+  subscriber.set(zmq::sockopt::unsubscribe, "run/a/");
+  subscriber.set(zmq::sockopt::subscribe, "run/c/");
+  EXPECT_FALSE(stream.logs_within("disconnected", kShort, count)) << stream.log.str();
+  subscriber.set(zmq::sockopt::subscribe, "run/d/");
+  EXPECT_TRUE(stream.logs_within("more than 2 subscriptions", kLong, count)) << stream.log.str();
+}
+
+}  // namespace
+}  // namespace powderdem::server
