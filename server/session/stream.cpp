@@ -64,7 +64,7 @@ v1::StreamSettings resolve_stream_settings(const v1::StreamSettings& settings,
                                                   field + ".temperature_interval_s"));
   out.set_diagnostics_interval_s(require_interval(settings.diagnostics_interval_s(), bounds.dt_s,
                                                   field + ".diagnostics_interval_s"));
-  const io::TemperatureGrid grid =
+  const analysis::TemperatureGrid grid =
       resolve_grid(settings.temperature_grid(), domain, field + ".temperature_grid");
   // A temperature frame carries a float32 mean and an int32 count per bin, plus its header.
   const std::size_t payload_bytes =

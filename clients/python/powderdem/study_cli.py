@@ -80,10 +80,13 @@ class Job:
 
 
 def run_jobs(client: powderdem.Client, jobs: list[Job], parallel: Optional[int],
-             progress: Callable[[str], None] = print, poll_s: float = 1.0) -> list[Job]:
+             progress: Callable[[str], None] = print, poll_s: float = 1.0,
+             keep_runs: bool = False) -> list[Job]:
     """Create and step every job's run to its end, ``parallel`` at a time (None: as many as the
     server's cores, read from the first run's thread share while it steps alone), printing a
-    progress line per poll. Returns the jobs with their final RunInfo."""
+    progress line per poll. A run that ends is deleted from the server at once (its run file
+    stays), unless ``keep_runs``, so the server's --max-runs bounds only the runs at work.
+    Returns the jobs with their final RunInfo."""
     pending = list(jobs)
     active: list[Job] = []
     done: list[Job] = []
@@ -108,6 +111,8 @@ def run_jobs(client: powderdem.Client, jobs: list[Job], parallel: Optional[int],
             if job.run.state not in ("STEPPING", "CREATING"):
                 active.remove(job)
                 done.append(job)
+                if not keep_runs:
+                    client.delete_run(job.run_id)
                 elapsed = time.monotonic() - job.started_s
                 progress(f"  {job.label} {job.run.state.lower()} after {elapsed:.0f} s"
                          + (f": {job.run.failure}" if job.run.failure else ""))
@@ -165,10 +170,7 @@ def sweep(args: argparse.Namespace) -> int:
         print(f"sweep: {len(jobs)} runs of {base.get('name')} (alpha {', '.join(f'{a:g}' for a in alphas)})"
               f" on {server.endpoint}", flush=True)
         finished = run_jobs(client, jobs, args.parallel, lambda s: print(s, flush=True),
-                            args.poll)
-        if not args.keep_runs:
-            for job in finished:
-                client.delete_run(job.run_id)
+                            args.poll, args.keep_runs)
     failed = [j for j in finished if j.run.state == "FAILED"]
     runs = {j.label: study.RunData.load(run_file_of(server, j.run, args.data_dir))
             for j in sorted(finished, key=lambda j: j.label) if j.run.state != "FAILED"}
@@ -226,9 +228,8 @@ def optimise(args: argparse.Namespace) -> int:
         overrides = list(args.overrides) + [("blade.speed_m_per_s", speed), ("blade.gap_m", gap)]
         job = Job(f"trial {trial.number}", f"{worker}-t{trial.number}", base, overrides)
         with server.client() as client:
-            [job] = run_jobs(client, [job], 1, lambda s: print(s, flush=True), args.poll)
-            if not args.keep_runs:
-                client.delete_run(job.run_id)
+            [job] = run_jobs(client, [job], 1, lambda s: print(s, flush=True), args.poll,
+                             args.keep_runs)
         if job.run.state == "FAILED":
             raise optuna.TrialPruned(f"run failed: {job.run.failure}")
         figures = summary(study.RunData.load(run_file_of(server, job.run, args.data_dir)))
