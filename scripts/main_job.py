@@ -67,18 +67,42 @@ class TemperatureMonitor(threading.Thread):
         return f"{self.samples[-1][1]:.2f} K" if self.samples else "-"
 
 
+def scene_geometry(scene: dict) -> dict:
+    """What the figure draws besides the bodies, in m: the substrate's height, the blade's box
+    (gap above the substrate, thickness behind its front face, height up to the domain top) and
+    the removal plane; each None where the scene has none."""
+    box = scene["domain"]["box"]
+    lower_z, upper_z = box["lower_m"].get("z", 0.0), box["upper_m"].get("z", 0.0)
+    substrate = scene.get("substrate")
+    substrate_z = substrate.get("z_m", lower_z) if substrate is not None else None
+    blade = scene.get("blade")
+    if blade is not None:
+        bottom = (substrate_z if substrate_z is not None else lower_z) + blade.get("gap_m", 100e-6)
+        blade = {"bottom_z": bottom, "thickness": blade.get("thickness_m", 100e-6),
+                 "top_z": bottom + blade["height_m"] if "height_m" in blade else upper_z,
+                 "speed": blade.get("speed_m_per_s", 0.05), "gap": blade.get("gap_m", 100e-6)}
+    return {"substrate_z": substrate_z, "blade": blade,
+            "removal_x": scene["domain"].get("removal_x_m"), "lower_z": lower_z}
+
+
 def write_figure(run_file: Path, monitor: TemperatureMonitor, figure: Path) -> None:
-    """Side views of the bed: before and during spreading coloured by speed, at the end coloured by
-    temperature; the time series of kinetic energy and of the powder's temperature (mean, and the
-    coldest and hottest body, from the run file; the mean of the streamed field beside it)."""
+    """Side views of the bed with the substrate, the blade and the removal plane drawn: before and
+    during spreading coloured by speed (one scale over both, covering every body shown), at the end
+    coloured by temperature; the time series of kinetic energy and of the powder's temperature
+    (mean, and the coldest and hottest body, from the run file; the mean of the streamed field
+    beside it)."""
+    import json
+
     import h5py
     import matplotlib
 
     matplotlib.use("Agg")
+    import matplotlib.patches as patches
     import matplotlib.pyplot as plt
     import numpy as np
 
     with h5py.File(run_file, "r") as f:
+        scene = json.loads(f.attrs["scene"])
         names = sorted(f["snapshots"].keys())
         spreading = [n for n in names if float(f["snapshots"][n].attrs["time"]) <= monitor.spread_end_s]
         chosen = [names[0], spreading[len(spreading) // 2] if spreading else names[len(names) // 2],
@@ -87,31 +111,73 @@ def write_figure(run_file: Path, monitor: TemperatureMonitor, figure: Path) -> N
         for name in chosen:
             g = f["snapshots"][name]
             views.append((float(g.attrs["time"]), g["position"][:], g["velocity"][:],
-                          g["temperature"][:]))
+                          g["temperature"][:], g["radius"][:]))
         series = {key: f["series"][key][:] for key in f["series"].keys()}
+    geometry = scene_geometry(scene)
 
-    fig, axes = plt.subplots(len(views) + 1, 1, figsize=(10, 2.2 * (len(views) + 1)))
-    x_max_mm = max(x[:, 0].max() for _, x, _, _ in views) * 1e3
-    z_max_mm = max(x[:, 2].max() for _, x, _, _ in views) * 1e3
-    for k, (ax, (t, x, v, temperature)) in enumerate(zip(axes, views)):
+    fig, axes = plt.subplots(len(views) + 1, 1, figsize=(10, 2.4 * (len(views) + 1)))
+    box = scene["domain"]["box"]
+    x_range_mm = (box["lower_m"].get("x", 0.0) * 1e3, box["upper_m"].get("x", 0.0) * 1e3)
+    z_low_mm = (geometry["substrate_z"] if geometry["substrate_z"] is not None
+                else geometry["lower_z"]) * 1e3 - 0.03
+    z_max_mm = max(x[:, 2].max() for _, x, _, _, _ in views) * 1e3 * 1.15
+    speeds_mm_s = [np.linalg.norm(v, axis=1) * 1e3 for _, _, v, _, _ in views[:-1]]
+    speed_max = max(float(s.max()) for s in speeds_mm_s if s.size) if speeds_mm_s else 1.0
+    for k, (ax, (t, x, v, temperature, radius)) in enumerate(zip(axes, views)):
+        # Marker areas (points^2) of the spheres' diameters on this axis's x scale.
+        points_per_mm = ax.bbox.width / fig.dpi * 72 / (x_range_mm[1] - x_range_mm[0])
+        size = (2 * radius * 1e3 * points_per_mm) ** 2
         if k + 1 < len(views):
-            dots = ax.scatter(x[:, 0] * 1e3, x[:, 2] * 1e3, c=np.linalg.norm(v, axis=1) * 1e3, s=2,
-                              cmap="viridis", vmin=0, vmax=60)
+            dots = ax.scatter(x[:, 0] * 1e3, x[:, 2] * 1e3, c=speeds_mm_s[k], s=size,
+                              cmap="viridis", vmin=0, vmax=speed_max, linewidths=0)
             label = "speed [mm/s]"
         else:
-            dots = ax.scatter(x[:, 0] * 1e3, x[:, 2] * 1e3, c=temperature, s=2, cmap="inferno")
+            dots = ax.scatter(x[:, 0] * 1e3, x[:, 2] * 1e3, c=temperature, s=size, cmap="inferno",
+                              linewidths=0)
             label = "T [K]"
+        if geometry["substrate_z"] is not None:
+            z = geometry["substrate_z"] * 1e3
+            ax.axhspan(z_low_mm, z, color="0.55")
+            ax.text(x_range_mm[0] + 0.02, z - 0.015, "substrate", fontsize=7, va="top",
+                    color="white")
+        blade = geometry["blade"]
+        if blade is not None and "blade_front_x" in series:
+            front_mm = float(np.interp(t, series["time"], series["blade_front_x"])) * 1e3
+            bottom_mm, top_mm = blade["bottom_z"] * 1e3, min(blade["top_z"] * 1e3, z_max_mm)
+            ax.add_patch(patches.Rectangle((front_mm - blade["thickness"] * 1e3, bottom_mm),
+                                           blade["thickness"] * 1e3, top_mm - bottom_mm,
+                                           color="0.3", zorder=3))
+            ax.annotate("blade", (front_mm, top_mm), xytext=(4, -10), textcoords="offset points",
+                        fontsize=7)
+        if geometry["removal_x"] is not None:
+            ax.axvline(geometry["removal_x"] * 1e3, color="0.4", linestyle="--", linewidth=0.8)
+            if k == 0:
+                ax.annotate("removal", (geometry["removal_x"] * 1e3, z_max_mm),
+                            xytext=(3, -10), textcoords="offset points", fontsize=7)
         ax.set_title(f"t = {t * 1e3:.1f} ms", fontsize=9)
         ax.set_ylabel("z [mm]")
-        ax.set_xlim(0.0, x_max_mm)
-        ax.set_ylim(0.0, z_max_mm)
+        ax.set_xlim(*x_range_mm)
+        ax.set_ylim(z_low_mm, z_max_mm)
         fig.colorbar(dots, ax=ax, label=label, pad=0.01)
     axes[-2].set_xlabel("x [mm]")
+    blade = geometry["blade"]
+    title = f"{scene.get('name', 'run')}: {views[0][1].shape[0]} bodies"
+    if blade is not None:
+        title += f", blade at {blade['speed'] * 1e3:g} mm/s, gap {blade['gap'] * 1e6:g} um"
+    fig.suptitle(title + " (side view, x-z)", fontsize=10)
+
     ax = axes[-1]
     time_ms = series["time"] * 1e3
-    ax.semilogy(time_ms, np.maximum(series["kinetic_energy"], 1e-30), label="kinetic energy")
+    energy = series["kinetic_energy"]
+    positive = energy[energy > 0]
+    ax.semilogy(time_ms, np.where(energy > 0, energy, np.nan), label="kinetic energy")
+    if positive.size:
+        # Eight decades below the peak: the settling and spreading, not round-off at rest.
+        ax.set_ylim(max(positive.min(), positive.max() * 1e-8) / 2, positive.max() * 2)
     ax.set_xlabel("t [ms]")
     ax.set_ylabel("kinetic energy [J]")
+    if monitor.spread_end_s < float("inf"):
+        ax.axvline(monitor.spread_end_s * 1e3, color="0.4", linestyle="--", linewidth=0.8)
     twin = ax.twinx()
     twin.plot(time_ms, series["mean_temperature"], color="tab:red", label="mean T")
     if "min_temperature" in series and "max_temperature" in series:
@@ -123,6 +189,7 @@ def write_figure(run_file: Path, monitor: TemperatureMonitor, figure: Path) -> N
                   label="mean T (stream)")
     twin.set_ylabel("T [K]", color="tab:red")
     twin.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
     fig.savefig(figure, dpi=120)
     plt.close(fig)

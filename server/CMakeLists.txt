@@ -22,6 +22,7 @@ add_library(powderdem_server
   protocol/validation.cpp
   session/conversions.cpp
   session/core_share.cpp
+  session/data_directory.cpp
   session/particle_selection.cpp
   session/run_commands.cpp
   session/run_registry.cpp
@@ -53,4 +54,5 @@ target_link_libraries(powderdem_server_internal INTERFACE
 
 add_executable(powderdemd main.cpp)
 target_link_libraries(powderdemd PRIVATE powderdem_server_internal)
+target_compile_definitions(powderdemd PRIVATE POWDERDEM_VERSION="${PROJECT_VERSION}")
 powderdem_warnings(powderdemd)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "powderdem/server/server.hpp"
+#include "protocol/envelope.hpp"
 #include "transport/curve_auth.hpp"
 
 namespace {
@@ -58,6 +59,11 @@ int main(int argc, char** argv) {
   for (const std::string_view arg : args) {
     if (arg == "--help" || arg == "-h") {
       std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (arg == "--version") {
+      std::printf("powderdemd %s (protocol %u.%u)\n", POWDERDEM_VERSION, kProtocolMajor,
+                  kProtocolMinor);
       return 0;
     }
   }

@@ -3,12 +3,12 @@
 #include <google/protobuf/stubs/logging.h>
 #include <unistd.h>
 
-#include <fstream>
 #include <optional>
 
 #include <zmq.hpp>
 
 #include "logging.hpp"
+#include "powderdem/io/files.hpp"
 #include "router_loop.hpp"
 #include "transport/curve_auth.hpp"
 #include "transport/publisher.hpp"
@@ -45,25 +45,18 @@ CurveSetup read_curve_setup(const ServerConfig& config) {
   }
 }
 
-// The endpoint actually bound (a '*' port resolved), or an error that says which socket failed.
+// The endpoint bound, as a client on this machine connects to it (a '*' port resolved, a wildcard
+// address as loopback), or an error that says which socket failed.
 std::string bind_socket(zmq::socket_t& socket, const std::string& endpoint, const char* role) {
+  const BindTarget target = bind_target(endpoint);
   try {
-    socket.bind(endpoint);
+    if (target.ipv6) socket.set(zmq::sockopt::ipv6, true);
+    socket.bind(target.endpoint);
   } catch (const zmq::error_t& e) {
     throw std::runtime_error(std::string("cannot bind the ") + role + " socket to " + endpoint +
                              ": " + e.what());
   }
-  return socket.get(zmq::sockopt::last_endpoint);
-}
-
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    out << text;
-    if (!out.flush()) throw std::runtime_error("cannot write " + temporary.string());
-  }
-  fs::rename(temporary, path);
+  return connectable_endpoint(socket.get(zmq::sockopt::last_endpoint));
 }
 
 }  // namespace
@@ -122,7 +115,7 @@ struct Server::Impl {
     router_thread.emplace(context, "router",
                           [this](zmq::socket_t& control) { router->run(control); });
 
-    write_atomically(connection.file,
+    io::replace_file(connection.file,
                      connection_json(connection, static_cast<long>(::getpid()), data_dir));
     logger.info("powderdemd " POWDERDEM_VERSION " serving " + connection.endpoint + ", stream " +
                 connection.pub_endpoint + ", data " + data_dir.string());

@@ -17,6 +17,7 @@ const char* const kUsage =
     "             [--curve-secret-key FILE --curve-public-key FILE --curve-allowed-clients FILE]\n"
     "             [--log-level debug|info|warn|error] [--scene-dir DIR] [--threads N]\n"
     "  powderdemd keygen OUT_PREFIX     writes OUT_PREFIX.public and OUT_PREFIX.secret (Z85)\n"
+    "  powderdemd --version | --help\n"
     "defaults: --bind tcp://127.0.0.1:5555 --pub tcp://127.0.0.1:5556 --max-runs 4\n"
     "          --max-particles 200000 --max-message-bytes 64MiB; port '*' picks a free port.\n"
     "Each stepping run gets an even share of the cores (OMP_NUM_THREADS, else all), at least\n"
@@ -152,17 +153,56 @@ void validate_server_config(const ServerConfig& config) {
   }
 }
 
-bool is_loopback_endpoint(std::string_view endpoint) {
-  if (endpoint.starts_with("ipc://") || endpoint.starts_with("inproc://")) return true;
-  constexpr std::string_view kTcp = "tcp://";
-  if (!endpoint.starts_with(kTcp)) return false;
+namespace {
+
+constexpr std::string_view kTcp = "tcp://";
+
+// A tcp endpoint's host (brackets of an IPv6 address removed) and ":port"; nullopt for others.
+struct TcpAddress {
+  std::string host;
+  bool bracketed = false;
+  std::string_view port;  // from the ':' on
+};
+std::optional<TcpAddress> tcp_address(std::string_view endpoint) {
+  if (!endpoint.starts_with(kTcp)) return std::nullopt;
   const std::string_view address = endpoint.substr(kTcp.size());
   const auto colon = address.rfind(':');
-  if (colon == std::string_view::npos) return false;
-  std::string host(address.substr(0, colon));
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
-    host = host.substr(1, host.size() - 2);
+  if (colon == std::string_view::npos) return std::nullopt;
+  TcpAddress parsed{std::string(address.substr(0, colon)), false, address.substr(colon)};
+  if (parsed.host.size() >= 2 && parsed.host.front() == '[' && parsed.host.back() == ']') {
+    parsed.host = parsed.host.substr(1, parsed.host.size() - 2);
+    parsed.bracketed = true;
   }
+  return parsed;
+}
+
+std::string tcp_endpoint(const std::string& host, bool bracketed, std::string_view port) {
+  return std::string(kTcp) + (bracketed ? "[" + host + "]" : host) + std::string(port);
+}
+
+}  // namespace
+
+BindTarget bind_target(std::string_view endpoint) {
+  const std::optional<TcpAddress> address = tcp_address(endpoint);
+  if (!address) return {std::string(endpoint), false};
+  if (address->host == "localhost") return {tcp_endpoint("127.0.0.1", false, address->port), false};
+  return {std::string(endpoint), address->bracketed};
+}
+
+std::string connectable_endpoint(std::string_view bound) {
+  const std::optional<TcpAddress> address = tcp_address(bound);
+  if (address && (address->host == "0.0.0.0" || address->host == "*")) {
+    return tcp_endpoint("127.0.0.1", false, address->port);
+  }
+  if (address && address->host == "::") return tcp_endpoint("::1", true, address->port);
+  return std::string(bound);
+}
+
+bool is_loopback_endpoint(std::string_view endpoint) {
+  if (endpoint.starts_with("ipc://") || endpoint.starts_with("inproc://")) return true;
+  const std::optional<TcpAddress> address = tcp_address(endpoint);
+  if (!address) return false;
+  const std::string& host = address->host;
   if (host == "localhost" || host == "lo") return true;
   in_addr v4{};
   if (inet_pton(AF_INET, host.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;

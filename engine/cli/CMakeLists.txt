@@ -1,5 +1,6 @@
 if(TARGET powderdem_scene AND TARGET powderdem_io)
   add_executable(powderdem main.cpp shapes_command.cpp)
   target_link_libraries(powderdem PRIVATE powderdem_scene powderdem_io)
+  target_compile_definitions(powderdem PRIVATE POWDERDEM_VERSION="${PROJECT_VERSION}")
   powderdem_warnings(powderdem)
 endif()

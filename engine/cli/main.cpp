@@ -40,7 +40,8 @@ constexpr const char* kUsage =
     "                [--threads N] [--quiet]\n"
     "  powderdem run --restart CKPT.h5 --out RUN.h5 [--set field.path=value]...\n"
     "                [--checkpoint CKPT.h5] [--threads N] [--quiet]\n"
-    "  powderdem validate SCENE.json [--set field.path=value]...\n";
+    "  powderdem validate SCENE.json [--set field.path=value]...\n"
+    "  powderdem --help | --version\n";
 constexpr const char* kUsageNotes =
     "SCENE may also name a bundled scene (e.g. 'settle', 'spread-spheres').\n"
     "--threads N: threads for the run's passes (the results are the same for any N); 0, the\n"
@@ -273,6 +274,15 @@ int run(const Arguments& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const std::string first = argc >= 2 ? argv[1] : "";
+  if (first == "--help" || first == "-h") {
+    std::printf("%s%s%s", kUsage, cli::kShapesUsage, kUsageNotes);
+    return 0;
+  }
+  if (first == "--version") {
+    std::printf("powderdem %s\n", POWDERDEM_VERSION);
+    return 0;
+  }
   try {
     if (argc >= 2 && std::string(argv[1]) == "shapes")
       return cli::run_shapes_command(argc - 2, argv + 2);

@@ -3,6 +3,7 @@
 # neither protobuf nor ZeroMQ.
 add_library(powderdem_io
   src/checkpoint.cpp
+  src/files.cpp
   src/hdf5.cpp
   src/output_schedule.cpp
   src/run_file.cpp

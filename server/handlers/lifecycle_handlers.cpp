@@ -8,6 +8,7 @@
 #include "powderdem/estimates.hpp"
 #include "protocol/status.hpp"
 #include "protocol/validation.hpp"
+#include "session/data_directory.hpp"
 #include "session/scene_changes.hpp"
 
 namespace powderdem::server {
@@ -42,6 +43,45 @@ v1::Scene source_scene(const RouterServices& services, v1::CreateRunRequest& cre
   throw_invalid("create_run.source", "give scene or bundled_scene");
 }
 
+// The checkpoint a Restore names, by path or by run and checkpoint name; checked to exist.
+fs::path restore_checkpoint_path(const RouterServices& services,
+                                 const v1::RestoreRequest& restore) {
+  const bool by_name = !restore.source_run_id().empty() || !restore.checkpoint_name().empty();
+  if (!by_name) {
+    const std::string field = "restore.checkpoint_path";
+    const fs::path path = resolve_inside(services.data_dir, restore.checkpoint_path(), field);
+    if (!fs::is_regular_file(path)) {
+      throw_status(v1::STATUS_CODE_NOT_FOUND, field,
+                   "no checkpoint at '" + restore.checkpoint_path() + "'");
+    }
+    return path;
+  }
+  if (!restore.checkpoint_path().empty()) {
+    throw_invalid("restore.checkpoint_path",
+                  "give checkpoint_path, or source_run_id with checkpoint_name, not both");
+  }
+  for (const auto& [value, field] : {std::pair{&restore.source_run_id(), "restore.source_run_id"},
+                                     {&restore.checkpoint_name(), "restore.checkpoint_name"}}) {
+    if (value->empty()) throw_invalid(field, "required with the other");
+    require_identifier(*value, field);
+  }
+  const std::string field = "restore.checkpoint_name";
+  const fs::path path = resolve_inside(
+      services.data_dir,
+      checkpoint_file(restore.source_run_id(), restore.checkpoint_name()).string(), field);
+  if (!fs::is_regular_file(path)) {
+    std::string known;
+    for (const std::string& name : checkpoint_names(services.data_dir, restore.source_run_id())) {
+      known += (known.empty() ? "" : ", ") + name;
+    }
+    throw_status(v1::STATUS_CODE_NOT_FOUND, field,
+                 "run '" + restore.source_run_id() + "' has no checkpoint '" +
+                     restore.checkpoint_name() + "' (" +
+                     (known.empty() ? "it has none" : "it has " + known) + ")");
+  }
+  return path;
+}
+
 }  // namespace
 
 HandlerResult handle_create_run(RouterServices& services, const RequestContext& context,
@@ -67,12 +107,7 @@ HandlerResult handle_create_run(RouterServices& services, const RequestContext& 
 HandlerResult handle_restore(RouterServices& services, const RequestContext& context,
                              v1::Request& request) {
   const v1::RestoreRequest& restore = request.restore();
-  const std::string field = "restore.checkpoint_path";
-  const fs::path path = resolve_inside(services.data_dir, restore.checkpoint_path(), field);
-  if (!fs::is_regular_file(path)) {
-    throw_status(v1::STATUS_CODE_NOT_FOUND, field,
-                 "no checkpoint at '" + restore.checkpoint_path() + "'");
-  }
+  const fs::path path = restore_checkpoint_path(services, restore);
   services.registry.check_new_run(restore.run_id(), context.run_id_field);
   services.registry.launch(
       {restore.run_id(), CheckpointSource{path}, restore.stream(), "restore.stream", context});

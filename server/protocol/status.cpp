@@ -1,6 +1,7 @@
 #include "protocol/status.hpp"
 
 #include "powderdem/errors.hpp"
+#include "powderdem/io/files.hpp"
 
 namespace powderdem::server {
 
@@ -35,6 +36,10 @@ v1::Reply error_reply(const std::exception& error) {
     return error_reply(v1::STATUS_CODE_INVALID_ARGUMENT, e->field_path(), e->what());
   }
   if (dynamic_cast<const SimulationFailure*>(&error) != nullptr) {
+    return error_reply(v1::STATUS_CODE_FAILED_PRECONDITION, "", error.what());
+  }
+  // A link planted in the data directory: the server refuses to write through it.
+  if (dynamic_cast<const io::LinkRefused*>(&error) != nullptr) {
     return error_reply(v1::STATUS_CODE_FAILED_PRECONDITION, "", error.what());
   }
   if (dynamic_cast<const std::invalid_argument*>(&error) != nullptr) {

@@ -39,6 +39,17 @@ fs::path resolve_inside(const fs::path& root, std::string_view requested,
     throw_status(v1::STATUS_CODE_PERMISSION_DENIED, std::string(field_path),
                  "'" + std::string(requested) + "' lies outside the server's data directory");
   }
+  // Resolving followed every link that leads somewhere; one still on the path leads nowhere.
+  fs::path reached = root;
+  for (const fs::path& part : relative) {
+    reached /= part;
+    if (fs::is_symlink(fs::symlink_status(reached, error))) {
+      std::ostringstream message;
+      message << "'" << relative_to(root, reached) << "' is a symbolic link to '"
+              << fs::read_symlink(reached, error).string() << "', which does not exist";
+      throw_status(v1::STATUS_CODE_FAILED_PRECONDITION, std::string(field_path), message.str());
+    }
+  }
   return resolved;
 }
 

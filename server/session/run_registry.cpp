@@ -4,17 +4,35 @@
 
 #include "protocol/status.hpp"
 #include "protocol/validation.hpp"
+#include "session/data_directory.hpp"
 
 namespace powderdem::server {
 
+namespace {
+
+v1::RunInfo as_stopped(v1::RunInfo info) {
+  info.set_state(v1::RUN_STATE_STOPPED);
+  info.set_threads(0);
+  info.set_steps_per_second(0.0);
+  return info;
+}
+
+}  // namespace
+
 RunRegistry::RunRegistry(RunEnvironment& environment, std::size_t max_runs)
-    : environment_(environment), max_runs_(max_runs) {}
+    : environment_(environment), max_runs_(max_runs) {
+  for (v1::RunInfo& info : find_stopped_runs(environment_.data_dir, environment_.logger)) {
+    std::string id = info.run_id();
+    stopped_.emplace(std::move(id), std::move(info));
+  }
+}
 
 RunRegistry::~RunRegistry() { stop_all(); }
 
 bool RunRegistry::taken(const std::string& run_id) const {
-  return runs_.count(run_id) > 0 ||
-         std::filesystem::exists(environment_.data_dir / "runs" / run_id);
+  // Whatever is there, a dangling link included, is not the new run's to write into.
+  return runs_.count(run_id) > 0 || std::filesystem::exists(std::filesystem::symlink_status(
+                                        environment_.data_dir / "runs" / run_id));
 }
 
 void RunRegistry::check_new_run(std::string_view requested, std::string_view field_path) {
@@ -60,10 +78,15 @@ RunWorker& RunRegistry::find(std::string_view run_id, std::string_view field_pat
 }
 
 std::vector<v1::RunInfo> RunRegistry::list() const {
-  std::vector<v1::RunInfo> infos;
+  std::map<std::string, v1::RunInfo> by_id;
+  for (const auto& [id, info] : stopped_) by_id.emplace(id, info);
+  for (const auto& worker : stopping_)
+    by_id.emplace(worker->info().run_id(), as_stopped(worker->info()));
   for (const auto& [id, worker] : runs_) {
-    if (!worker->retired()) infos.push_back(worker->info());
+    if (!worker->retired()) by_id.emplace(id, worker->info());
   }
+  std::vector<v1::RunInfo> infos;
+  for (auto& [id, info] : by_id) infos.push_back(std::move(info));
   return infos;
 }
 
@@ -83,7 +106,15 @@ void RunRegistry::remove(std::string_view run_id, std::string_view field_path,
 
 void RunRegistry::reap() {
   std::erase_if(runs_, [](const auto& entry) { return entry.second->retired(); });
-  std::erase_if(stopping_, [](const auto& worker) { return worker->retired(); });
+  std::erase_if(stopping_, [this](const auto& worker) {
+    if (!worker->retired()) return false;
+    // A run deleted while it was created, whose creation then failed, left no files.
+    const std::string id = worker->info().run_id();
+    if (std::filesystem::exists(environment_.data_dir / run_file(id))) {
+      stopped_.insert_or_assign(id, as_stopped(worker->info()));
+    }
+    return true;
+  });
 }
 
 void RunRegistry::stop_all() {

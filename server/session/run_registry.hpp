@@ -27,6 +27,7 @@ class RunRegistry {
 
   // NOT_FOUND for an unknown id, INVALID_ARGUMENT for a missing or malformed one.
   RunWorker& find(std::string_view run_id, std::string_view field_path);
+  // Every run, by id: those with a worker, and the STOPPED ones.
   std::vector<v1::RunInfo> list() const;
   // Stops the run; its worker answers `request` once its files are finished.
   void remove(std::string_view run_id, std::string_view field_path, const RequestContext& request);
@@ -40,7 +41,10 @@ class RunRegistry {
   std::map<std::string, std::unique_ptr<RunWorker>, std::less<>> runs_;
   bool taken(const std::string& run_id) const;
 
+  // Deleted runs whose workers are still finishing their files.
   std::vector<std::unique_ptr<RunWorker>> stopping_;
+  // Runs with files in the data directory and no worker: found at start-up, or deleted since.
+  std::map<std::string, v1::RunInfo, std::less<>> stopped_;
   std::uint64_t next_number_ = 1;
 };
 

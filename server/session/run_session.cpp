@@ -7,9 +7,11 @@
 #include "logging.hpp"
 #include "powderdem/errors.hpp"
 #include "powderdem/io/checkpoint.hpp"
+#include "powderdem/io/files.hpp"
 #include "protocol/status.hpp"
 #include "protocol/validation.hpp"
 #include "session/conversions.hpp"
+#include "session/data_directory.hpp"
 #include "session/temperature_grid.hpp"
 #include "transport/endpoints.hpp"
 #include "transport/frames.hpp"
@@ -53,7 +55,7 @@ RunSession::RunSession(RunEnvironment& environment, std::string run_id, RunStatu
       run_id_(std::move(run_id)),
       status_(status),
       stepping_slot_(environment.cores),
-      run_dir_(environment.data_dir / "runs" / run_id_),
+      run_dir_(environment.data_dir / run_directory(run_id_)),
       replies_(environment.context, zmq::socket_type::push),
       frames_(environment.context, zmq::socket_type::push),
       stream_frames_(run_id_) {
@@ -123,10 +125,12 @@ void RunSession::set_state(v1::RunState state) {
 void RunSession::take_core_share() { sim_->set_threads(environment_.cores.threads_per_run()); }
 
 void RunSession::start_output(const OutputSettings& output, const std::string& created) {
-  fs::create_directories(run_dir_);
+  // The registry saw nothing at runs/<id>, so a failure below removes only what this run made.
+  io::create_directories_below(environment_.data_dir, run_directory(run_id_));
   try {
     with_io([&] {
-      run_file_ = std::make_unique<io::RunFile>(run_dir_ / "run.h5", scene::scene_to_json(scene_));
+      run_file_ = std::make_unique<io::RunFile>(environment_.data_dir / run_file(run_id_),
+                                                scene::scene_to_json(scene_));
       recorder_ = std::make_unique<io::OutputRecorder>(*run_file_, output);
       recorder_->start(*sim_);
     });
@@ -231,8 +235,9 @@ v1::RunInfo RunSession::info() const {
   info.set_scene_name(scene_.name());
   info.set_state(state_);
   info.set_failure(failure_);
-  info.set_output_file(relative_to(environment_.data_dir, run_dir_ / "run.h5"));
+  info.set_output_file(run_file(run_id_).generic_string());
   info.set_steps_per_second(steps_per_second_);
+  for (const std::string& name : checkpoints_) info.add_checkpoints(name);
   if (sim_) {
     info.set_time_s(sim_->time_s());
     info.set_step(sim_->step_index());
@@ -276,9 +281,12 @@ std::optional<v1::Reply> RunSession::start_stepping(StepTarget target, bool wait
   update_status();
   if (wait) {
     std::optional<Clock::time_point> deadline;
-    if (deadline_s > 0.0) {
-      deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                    std::chrono::duration<double>(deadline_s));
+    const auto now = Clock::now();
+    // A deadline past what the clock can hold (about 292 years) never passes: converting it
+    // would overflow into the past.
+    const std::chrono::duration<double> wait_s(deadline_s);
+    if (deadline_s > 0.0 && wait_s < Clock::time_point::max() - now) {
+      deadline = now + std::chrono::duration_cast<Clock::duration>(wait_s);
     }
     waiter_ = Waiter{context, deadline};
     return std::nullopt;
@@ -326,9 +334,11 @@ v1::CheckpointReply RunSession::checkpoint(const std::string& name) {
   }
   const std::string file = name.empty() ? "step-" + std::to_string(sim_->step_index()) : name;
   if (!name.empty()) require_identifier(name, "checkpoint.name");
-  const fs::path path = run_dir_ / "checkpoints" / (file + ".h5");
-  fs::create_directories(path.parent_path());
+  const fs::path relative = checkpoint_file(run_id_, file);
+  const fs::path path = environment_.data_dir / relative;
+  io::create_directories_below(environment_.data_dir, relative.parent_path());
   with_io([&] { io::write_checkpoint(path, scene::scene_to_json(scene_), sim_->save_state()); });
+  checkpoints_.insert(file);
   v1::CheckpointReply reply;
   reply.set_path(relative_to(environment_.data_dir, path));
   reply.set_time_s(sim_->time_s());

@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <variant>
 
@@ -146,6 +147,7 @@ class RunSession {
   std::optional<Simulation> sim_;
   std::unique_ptr<io::RunFile> run_file_;
   std::unique_ptr<io::OutputRecorder> recorder_;
+  std::set<std::string> checkpoints_;  // names, for RunInfo.checkpoints
 
   v1::RunState state_ = v1::RUN_STATE_CREATING;
   std::string failure_;

@@ -111,7 +111,7 @@ class CliTest(ServerTestCase):
         restored = self.cli("restore", path, "--run-id", "again").stdout
         self.assertIn("again", restored)
         self.assertIn("deleted long", self.cli("delete", "long").stdout)
-        self.assertNotIn("long ", self.cli("status").stdout)
+        self.assertRegex(self.cli("status").stdout, r"long +STOPPED", "its files stay, listed")
 
     def test_step_deadline_and_until_time(self):
         self.cli("create", str(self.settle_file), "--run-id", "t")

@@ -270,7 +270,9 @@ class DeleteAndShutdownTest(ServerTestCase):
     def test_delete_then_unknown(self):
         run = self.client.create_run(small_scenes.settle((4, 4, 2)))
         self.assertEqual(self.client.delete_run(run.run_id), run.run_id)
-        self.assertNotIn(run.run_id, [r.run_id for r in self.client.list_runs()])
+        # Its files stay: listed as STOPPED, no longer a run that takes commands.
+        listed = {r.run_id: r.state for r in self.client.list_runs()}
+        self.assertEqual(listed, {run.run_id: "STOPPED"})
         with self.assertRaises(powderdem.NotFound):
             self.client.query(run.run_id)
 
@@ -278,7 +280,7 @@ class DeleteAndShutdownTest(ServerTestCase):
         run = self.client.create_run(small_scenes.settle())
         self.client.step(run.run_id, LONG_STEP, wait=False)
         self.client.delete_run(run.run_id)
-        self.assertEqual(self.client.list_runs(), [])
+        self.assertEqual([r.state for r in self.client.list_runs()], ["STOPPED"])
         self.client.ping()
 
     def test_shutdown_allowed(self):

@@ -490,13 +490,25 @@ class Client:
 
     def restore(
         self,
-        checkpoint_path: str,
+        checkpoint_path: Optional[str] = None,
         *,
+        source_run_id: Optional[str] = None,
+        checkpoint_name: Optional[str] = None,
         run_id: Optional[str] = None,
         stream: Optional[Union[StreamSettings, dict]] = None,
     ) -> RunInfo:
-        """A new run continuing from a checkpoint, bit for bit as the original would."""
-        message = service_pb2.RestoreRequest(checkpoint_path=checkpoint_path, run_id=run_id or "")
+        """A new run continuing from a checkpoint, bit for bit as the original would.
+
+        The checkpoint is ``checkpoint_path`` (as ``checkpoint()`` returns it), or
+        ``checkpoint_name`` of the run ``source_run_id`` (one of its ``RunInfo.checkpoints``; the
+        run may be STOPPED, e.g. left by an earlier server on the same data directory).
+        """
+        message = service_pb2.RestoreRequest(
+            checkpoint_path=checkpoint_path or "",
+            source_run_id=source_run_id or "",
+            checkpoint_name=checkpoint_name or "",
+            run_id=run_id or "",
+        )
         if stream is not None:
             message.stream.CopyFrom(as_stream_settings(stream).to_proto())
         return RunInfo.from_proto(self._call("restore", message, "run"))

@@ -40,7 +40,8 @@ def _enum_suffix(enum: Any, value: int, prefix: str) -> str:
 @dataclass(frozen=True)
 class RunInfo:
     """A run's state; ``state`` is ``"CREATING"`` (inserting particles or loading a checkpoint),
-    ``"IDLE"``, ``"STEPPING"``, ``"PAUSED"``, ``"FINISHED"`` or ``"FAILED"``."""
+    ``"IDLE"``, ``"STEPPING"``, ``"PAUSED"``, ``"FINISHED"``, ``"FAILED"`` or ``"STOPPED"``
+    (deleted, or left by an earlier server: its files only, restorable from ``checkpoints``)."""
 
     run_id: str
     scene_name: str
@@ -55,11 +56,15 @@ class RunInfo:
     output_file: str
     steps_per_second: float
     threads: int  # its share of the server's cores while STEPPING; 0 otherwise
+    checkpoints: tuple[str, ...]  # names, for Client.restore(source_run_id=..., checkpoint_name=...)
 
     @classmethod
     def from_proto(cls, message: service_pb2.RunInfo) -> "RunInfo":
         return _copy_fields(
-            cls, message, state=_enum_suffix(service_pb2.RunState, message.state, "RUN_STATE_")
+            cls,
+            message,
+            state=_enum_suffix(service_pb2.RunState, message.state, "RUN_STATE_"),
+            checkpoints=tuple(message.checkpoints),
         )
 
     @property

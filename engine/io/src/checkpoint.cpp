@@ -93,7 +93,7 @@ void write_checkpoint(const std::filesystem::path& path, std::string_view scene_
   temporary += ".partial";
   hdf5::about_file(path, [&] {
     try {
-      Handle file = hdf5::create_file(temporary);
+      Handle file = hdf5::create_file(create_without_following(temporary));
       hdf5::write_string_attribute(file.get(), "format", kFormat);
       hdf5::write_attribute(file.get(), "format_version", kFormatVersion);
       hdf5::write_string_attribute(file.get(), "scene", scene_json);

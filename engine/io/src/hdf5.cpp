@@ -4,10 +4,6 @@ namespace powderdem::io::hdf5 {
 
 namespace {
 
-// Extendible datasets grow in chunks of this many rows: 8 KiB of doubles, few enough chunks for
-// long series, small enough that a short run wastes little.
-constexpr hsize_t kChunkRows = 1024;
-
 herr_t keep_innermost(unsigned, const H5E_error2_t* error, void* client) {
   auto* message = static_cast<std::string*>(client);
   if (message->empty() && error->desc != nullptr) *message = error->desc;
@@ -65,14 +61,14 @@ Handle string_type() {
   return type;
 }
 
-Handle create_file(const std::filesystem::path& path) {
+Handle create_file(const Descriptor& created) {
   const Handle access =
       check(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "creating file access properties");
   // HDF5 holds an exclusive lock on files open for writing by default, which would keep
   // ParaView and h5py from reading a run while it is being written.
   check(H5Pset_file_locking(access.get(), false, true), "disabling file locking");
-  return check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), H5Fclose,
-               "cannot create the file");
+  return check(H5Fcreate(created.proc_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()),
+               H5Fclose, "cannot create the file");
 }
 
 Handle open_file_read_only(const std::filesystem::path& path) {
@@ -166,6 +162,12 @@ std::optional<std::int64_t> read_integer_attribute(hid_t object, const char* nam
   return value;
 }
 
+void overwrite_attribute(hid_t object, const char* name, std::int64_t value) {
+  const Handle attribute = open_attribute(object, name);
+  check(H5Awrite(attribute.get(), H5T_NATIVE_INT64, &value),
+        std::string("writing attribute '") + name + "'");
+}
+
 Handle write_dataset(hid_t parent, const std::string& name, hid_t file_type, hid_t memory_type,
                      std::initializer_list<hsize_t> dims, const void* data) {
   const std::string what = "writing dataset '" + name + "'";
@@ -203,6 +205,55 @@ std::vector<T> read_vector(hid_t parent, const std::string& name) {
 }
 template std::vector<double> read_vector<double>(hid_t, const std::string&);
 template std::vector<std::int64_t> read_vector<std::int64_t>(hid_t, const std::string&);
+
+template <class T>
+std::optional<T> read_last(hid_t parent, const std::string& name) {
+  const std::string what = "reading dataset '" + name + "'";
+  const Handle dataset = check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, what);
+  const Handle stored = check(H5Dget_type(dataset.get()), H5Tclose, what);
+  if (H5Tequal(stored.get(), file_type<T>()) <= 0) {
+    throw std::runtime_error("dataset '" + name + "' is not of the expected type");
+  }
+  const Handle space = check(H5Dget_space(dataset.get()), H5Sclose, what);
+  if (H5Sget_simple_extent_ndims(space.get()) != 1) {
+    throw std::runtime_error("dataset '" + name + "' is not one-dimensional");
+  }
+  hsize_t rows = 0;
+  check(H5Sget_simple_extent_dims(space.get(), &rows, nullptr), what);
+  if (rows == 0) return std::nullopt;
+  const hsize_t last = rows - 1;
+  const hsize_t one = 1;
+  check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &last, nullptr, &one, nullptr), what);
+  const Handle memory_space = check(H5Screate_simple(1, &one, nullptr), H5Sclose, what);
+  T value{};
+  check(H5Dread(dataset.get(), memory_type<T>(), memory_space.get(), space.get(), H5P_DEFAULT,
+                &value),
+        what);
+  return value;
+}
+template std::optional<double> read_last<double>(hid_t, const std::string&);
+template std::optional<std::int64_t> read_last<std::int64_t>(hid_t, const std::string&);
+
+std::vector<std::string> read_strings(hid_t parent, const std::string& name) {
+  const std::string what = "reading dataset '" + name + "'";
+  const Handle dataset = check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, what);
+  const Handle stored = check(H5Dget_type(dataset.get()), H5Tclose, what);
+  if (H5Tget_class(stored.get()) != H5T_STRING || H5Tis_variable_str(stored.get()) <= 0) {
+    throw std::runtime_error("dataset '" + name + "' does not hold variable-length strings");
+  }
+  const Handle space = check(H5Dget_space(dataset.get()), H5Sclose, what);
+  std::vector<char*> pointers(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get())));
+  if (pointers.empty()) return {};
+  const Handle type = string_type();
+  check(H5Dread(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()), what);
+  std::vector<std::string> texts;
+  texts.reserve(pointers.size());
+  for (char* pointer : pointers) {
+    texts.emplace_back(pointer != nullptr ? pointer : "");
+    H5free_memory(pointer);
+  }
+  return texts;
+}
 
 Handle create_extendible(hid_t parent, const std::string& name, hid_t file_type) {
   const std::string what = "creating dataset '" + name + "'";

@@ -14,6 +14,9 @@
 #include <type_traits>
 #include <vector>
 
+#include "descriptor.hpp"
+#include "powderdem/io/files.hpp"
+
 namespace powderdem::io::hdf5 {
 
 // Owns one hid_t and closes it with the matching H5?close.
@@ -54,7 +57,7 @@ Handle check(hid_t id, Handle::Closer close, std::string_view what);
 void check(herr_t status, std::string_view what);
 
 // Runs `body` with HDF5's automatic error printing off, and prefixes any std::runtime_error it
-// throws with `file`, so every message names the file it is about.
+// throws (but LinkRefused) with `file`, so every message names the file it is about.
 template <class Body>
 decltype(auto) about_file(const std::filesystem::path& file, Body&& body) {
   H5E_auto2_t printer = nullptr;
@@ -68,6 +71,8 @@ decltype(auto) about_file(const std::filesystem::path& file, Body&& body) {
   } restore{printer, printer_data};
   try {
     return body();
+  } catch (const LinkRefused&) {
+    throw;  // names the path already, and keeps its type for the caller
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(file.string() + ": " + e.what());
   }
@@ -91,7 +96,9 @@ hid_t file_type() {
 // and h5py reads them as str.
 Handle string_type();
 
-Handle create_file(const std::filesystem::path& path);
+// A new HDF5 file in the file `created` refers to (create_without_following made it): HDF5 opens
+// files by name and would follow a link planted at the name.
+Handle create_file(const Descriptor& created);
 Handle open_file_read_only(const std::filesystem::path& path);
 Handle create_group(hid_t parent, const std::string& name);
 Handle open_group(hid_t parent, const std::string& name);
@@ -107,6 +114,8 @@ void write_attribute(hid_t object, const char* name, T value) {
   write_attribute(object, name, file_type<T>(), memory_type<T>(), &value);
 }
 std::optional<std::int64_t> read_integer_attribute(hid_t object, const char* name);
+// A new value for an existing integer attribute.
+void overwrite_attribute(hid_t object, const char* name, std::int64_t value);
 
 // A fixed-size dataset of `dims` holding `data` (row-major). Returned open for attributes.
 Handle write_dataset(hid_t parent, const std::string& name, hid_t file_type, hid_t memory_type,
@@ -120,7 +129,17 @@ Handle write_dataset(hid_t parent, const std::string& name, std::initializer_lis
 template <class T>
 std::vector<T> read_vector(hid_t parent, const std::string& name);
 
-// A 1-D dataset that starts empty and grows one row per append_row().
+// The last element of a 1-D dataset of T, nullopt when it is empty; throws for another type.
+template <class T>
+std::optional<T> read_last(hid_t parent, const std::string& name);
+// A 1-D dataset of variable-length strings.
+std::vector<std::string> read_strings(hid_t parent, const std::string& name);
+
+// A 1-D dataset that starts empty and grows one row per append_row(), in chunks of this many
+// rows, each allocated on disk as a whole.
+// 1024 rows: 8 KiB of doubles, few enough chunks for long series, small enough that a short run
+// wastes little.
+inline constexpr hsize_t kChunkRows = 1024;
 Handle create_extendible(hid_t parent, const std::string& name, hid_t file_type);
 void append_row(hid_t dataset, hid_t memory_type, const void* value);
 

@@ -19,6 +19,25 @@ namespace {
 using hdf5::Handle;
 
 constexpr std::int64_t kFormatVersion = 1;
+// On /snapshots, /series and /events: how many snapshots or rows are complete on disk. A reader
+// of a file still being written takes that many and ignores anything beyond (docs/output.md).
+constexpr const char* kCommitted = "committed";
+
+// Kept free on disk beyond every snapshot and series row, for the failure event of a run whose
+// next write finds the disk full and for the flush that closes the file.
+constexpr std::uint64_t kFailureRoom = 1 << 20;
+// Headers, attributes and group entries of one snapshot, beyond its arrays.
+constexpr std::uint64_t kSnapshotMetadataBytes = 64 << 10;
+
+template <std::size_t N>
+std::uint64_t bytes_per_row(const std::array<SnapshotField, N>& fields) {
+  std::uint64_t bytes = sizeof(std::int32_t);  // the row's entry in /xdmf/polyvertex_<N>
+  for (const SnapshotField& field : fields) {
+    bytes += static_cast<std::uint64_t>(field.components) *
+             (field.number == Number::kInt32 ? sizeof(std::int32_t) : sizeof(double));
+  }
+  return bytes;
+}
 
 // One column of /series: its name (after the prefix of its table, "<wall>" for the walls'), its
 // unit and how a row's value is read from the `Source` of the row.
@@ -171,16 +190,24 @@ struct RunFile::Impl {
   // <wall>_force_x, ... for each wall, created with the first row (the walls are those of the
   // run, fixed while it lasts).
   std::vector<SeriesColumns<WallLoad>> wall_series;
+  Handle events;
+  std::int64_t event_rows = 0;
   Handle string_type;
   Handle event_time;
   Handle event_kind;
   Handle event_text;
   std::vector<XdmfGrid> grids;
+  Descriptor descriptor;  // the file HDF5 writes, for reserving space ahead of each write
+  bool reserving = true;  // false where the file system cannot reserve
 
   Impl(const std::filesystem::path& h5_path, std::string_view scene_json)
-      : path(h5_path), xdmf_path(std::filesystem::path(h5_path).replace_extension(".xdmf")) {
+      : path(h5_path),
+        xdmf_path(std::filesystem::path(h5_path).replace_extension(".xdmf")),
+        descriptor(-1) {
     std::filesystem::remove(xdmf_path);
-    file = hdf5::create_file(path);
+    descriptor = create_without_following(path);
+    file = hdf5::create_file(descriptor);
+    reserve(0);
     hdf5::write_string_attribute(file.get(), "format", "powderdem-run");
     hdf5::write_attribute(file.get(), "format_version", kFormatVersion);
     hdf5::write_string_attribute(file.get(), "scene", scene_json);
@@ -191,7 +218,10 @@ struct RunFile::Impl {
     series.add(series_group.get(), "", kSeriesColumns);
 
     string_type = hdf5::string_type();
-    const Handle events = hdf5::create_group(file.get(), "events");
+    events = hdf5::create_group(file.get(), "events");
+    for (const Handle* group : {&snapshots, &series_group, &events}) {
+      hdf5::write_attribute(group->get(), kCommitted, std::int64_t{0});
+    }
     event_time = create_column(events.get(), "time", hdf5::file_type<double>(), "s");
     event_kind = create_column(events.get(), "kind", string_type.get(), "");
     event_text = create_column(events.get(), "text", string_type.get(), "");
@@ -199,6 +229,15 @@ struct RunFile::Impl {
   }
 
   void write_snapshot(const Simulation& sim) {
+    const bool with_spheres = std::any_of(sim.bodies().shape.begin(), sim.bodies().shape.end(),
+                                          [](std::int32_t s) { return s >= 0; });
+    const TemperatureGrid grid = domain_temperature_grid(sim.config().domain);
+    reserve(static_cast<std::uint64_t>(sim.bodies().size()) * bytes_per_row(snapshot_field::all) +
+            (with_spheres ? static_cast<std::uint64_t>(sim.spheres().size()) *
+                                bytes_per_row(sphere_field::all)
+                          : 0) +
+            (sim.config().heat ? static_cast<std::uint64_t>(grid.nx + 1) * (grid.nz + 1) * 16 : 0) +
+            kSnapshotMetadataBytes);
     char name[32];
     std::snprintf(name, sizeof name, "%06lld", static_cast<long long>(grids.size()));
     Handle group = hdf5::create_group(snapshots.get(), name);
@@ -236,10 +275,9 @@ struct RunFile::Impl {
     }
     group.close();
     write_polyvertex(count);
-    flush();
-
     grids.push_back({std::string("/snapshots/") + name, sim.time_s(),
                      static_cast<std::int64_t>(count), static_cast<std::int64_t>(sphere_count)});
+    commit(snapshots.get(), static_cast<std::int64_t>(grids.size()));
     write_xdmf(xdmf_path, path.filename().string(), grids);
   }
 
@@ -253,6 +291,10 @@ struct RunFile::Impl {
   }
 
   void append_series(const Diagnostics& d) {
+    // Every column may start a new chunk with this row.
+    reserve((kSeriesColumns.size() + kHeatSeriesColumns.size() +
+             d.wall_loads.size() * (kWallForceColumns.size() + kWallHeatColumns.size())) *
+            hdf5::kChunkRows * sizeof(double));
     if (rows == 0 && d.heat) {
       heat_columns = true;
       heat_series.add(series_group.get(), "", kHeatSeriesColumns);
@@ -268,8 +310,7 @@ struct RunFile::Impl {
     series.append(d);
     if (heat_columns) heat_series.append(*d.heat);
     for (std::size_t w = 0; w < d.wall_loads.size(); ++w) wall_series[w].append(d.wall_loads[w]);
-    ++rows;
-    flush();
+    commit(series_group.get(), ++rows);
   }
 
   void record_event(double time_s, std::string_view kind, std::string_view text) {
@@ -281,10 +322,25 @@ struct RunFile::Impl {
     hdf5::append_row(event_time.get(), hdf5::memory_type<double>(), &time_s);
     hdf5::append_row(event_kind.get(), string_type.get(), &kind_c);
     hdf5::append_row(event_text.get(), string_type.get(), &text_c);
-    flush();
+    commit(events.get(), ++event_rows);
   }
 
   void flush() { hdf5::check(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "flushing"); }
+
+  // Refuses a write (NoSpace) before HDF5 starts it when the disk cannot hold it and the room for
+  // a failure record beyond: HDF5 is then left with nothing it cannot flush. Events are small and
+  // rare and reserve nothing: they use the room.
+  void reserve(std::uint64_t bytes) {
+    if (reserving) reserving = reserve_beyond_end(descriptor, bytes + kFailureRoom);
+  }
+
+  // HDF5 writes the metadata of a flush in no set order, and may write some of it before any
+  // flush: the new count goes out only after a flush has put what it counts on disk.
+  void commit(hid_t group, std::int64_t count) {
+    flush();
+    hdf5::overwrite_attribute(group, kCommitted, count);
+    flush();
+  }
 };
 
 RunFile::RunFile(const std::filesystem::path& h5_path, std::string_view scene_json)
@@ -305,6 +361,27 @@ void RunFile::append_series(const Diagnostics& d) {
 
 void RunFile::record_event(double time_s, std::string_view kind, std::string_view text) {
   hdf5::about_file(impl_->path, [&] { impl_->record_event(time_s, kind, text); });
+}
+
+RunFileSummary read_run_file_summary(const std::filesystem::path& h5_path) {
+  return hdf5::about_file(h5_path, [&] {
+    const Handle file = hdf5::open_file_read_only(h5_path);
+    if (hdf5::read_string_attribute(file.get(), "format") != "powderdem-run") {
+      throw std::runtime_error("not a powderdem run file");
+    }
+    RunFileSummary summary;
+    summary.scene_json = hdf5::read_string_attribute(file.get(), "scene").value_or("");
+    summary.time_s = hdf5::read_last<double>(file.get(), "series/time").value_or(0.0);
+    summary.step = hdf5::read_last<std::int64_t>(file.get(), "series/step").value_or(0);
+    summary.body_count = hdf5::read_last<std::int64_t>(file.get(), "series/body_count").value_or(0);
+    const std::vector<std::string> kinds = hdf5::read_strings(file.get(), "events/kind");
+    const std::vector<std::string> texts = hdf5::read_strings(file.get(), "events/text");
+    for (std::size_t k = 0; k < std::min(kinds.size(), texts.size()); ++k) {
+      if (kinds[k] == "phase") summary.phase = texts[k];
+      if (kinds[k] == "failure") summary.failure = texts[k];
+    }
+    return summary;
+  });
 }
 
 const std::filesystem::path& RunFile::path() const { return impl_->path; }

@@ -1,10 +1,10 @@
 #include "xdmf.hpp"
 
 #include <algorithm>
-#include <fstream>
 #include <limits>
 #include <sstream>
-#include <stdexcept>
+
+#include "powderdem/io/files.hpp"
 
 namespace powderdem::io {
 
@@ -97,15 +97,7 @@ void write_xdmf(const std::filesystem::path& xdmf_path, const std::string& h5_fi
   xml << "  </Domain>\n"
       << "</Xdmf>\n";
 
-  std::filesystem::path temporary = xdmf_path;
-  temporary += ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << xml.str();
-    out.close();
-    if (!out) throw std::runtime_error("cannot write the XDMF sidecar " + temporary.string());
-  }
-  std::filesystem::rename(temporary, xdmf_path);
+  replace_file(xdmf_path, xml.str());
 }
 
 }  // namespace powderdem::io

@@ -390,6 +390,33 @@ TEST(RunFile, ReplacesAnEarlierRunAndItsSidecar) {
   EXPECT_EQ(string_attribute(file.get(), "/", "scene"), R"({"second": true})");
 }
 
+TEST(RunFile, SummaryHasTheLastRowPhaseAndFailure) {
+  testing::ScratchDir dir;
+  Simulation sim(testing::resting_spheres());
+  {
+    RunFile run(dir / "run.h5", R"({"name": "summary"})");
+    run.record_event(0.0, "phase", "settle");
+    run.append_series(sim.diagnostics());
+    sim.step(3);
+    run.append_series(sim.diagnostics());
+    run.record_event(sim.time_s(), "phase", "spread");
+    run.record_event(sim.time_s(), "failure", "overlap guard");
+  }
+  const RunFileSummary summary = read_run_file_summary(dir / "run.h5");
+  EXPECT_EQ(summary.scene_json, R"({"name": "summary"})");
+  EXPECT_EQ(summary.step, 3);
+  EXPECT_EQ(summary.time_s, sim.time_s());
+  EXPECT_EQ(summary.body_count, sim.bodies().size());
+  EXPECT_EQ(summary.phase, "spread");
+  EXPECT_EQ(summary.failure, "overlap guard");
+
+  { RunFile empty(dir / "empty.h5", "{}"); }
+  EXPECT_EQ(read_run_file_summary(dir / "empty.h5").step, 0);
+  EXPECT_EQ(read_run_file_summary(dir / "empty.h5").failure, "");
+  std::ofstream(dir / "other.h5") << "not hdf5";
+  EXPECT_THROW(read_run_file_summary(dir / "other.h5"), std::runtime_error);
+}
+
 TEST(RunFile, StoresALargeSceneAttribute) {
   // Compact HDF5 attributes stop at 64 KiB; a scene listing many particles is larger.
   testing::ScratchDir dir;
@@ -480,6 +507,9 @@ TEST(RunFile, KilledWriterLeavesSnapshotsReadable) {
     EXPECT_EQ(shape(file.get(), "/series/time"), std::vector<hsize_t>{2});
     EXPECT_EQ(testing::read_strings(file.get(), "/events/text"),
               std::vector<std::string>{"about to be killed"});
+    EXPECT_EQ(scalar_attribute<std::int64_t>(file.get(), "/snapshots", "committed"), 2);
+    EXPECT_EQ(scalar_attribute<std::int64_t>(file.get(), "/series", "committed"), 2);
+    EXPECT_EQ(scalar_attribute<std::int64_t>(file.get(), "/events", "committed"), 1);
   };
   {
     SCOPED_TRACE("writer alive");
@@ -509,6 +539,38 @@ TEST(RunFile, PythonH5pyReadsAFileStillOpenForWriting) {
   run.record_event(sim.time_s(), "phase", "run");
   const std::string command = "/usr/bin/python3 " POWDERDEM_IO_TEST_DIR "/check_run_file.py '" +
                               path.string() + "' 3 " + std::to_string(sim.bodies().size());
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << command;
+  if (WEXITSTATUS(status) == 77) GTEST_SKIP() << "h5py is not installed for /usr/bin/python3";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << command;
+}
+
+// A reader polls the file with h5py while a writer adds a snapshot and a series row every step:
+// what it takes by the `committed` counts is always complete.
+TEST(RunFile, LiveReaderSeesOnlyCompleteCommittedParts) {
+  if (!std::filesystem::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
+  testing::ScratchDir dir;
+  const auto path = dir / "run.h5";
+  { RunFile created(path, kScene); }  // the reader's first open finds a file
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    try {
+      Simulation sim(testing::resting_spheres());
+      RunFile run(path, kScene);
+      for (;;) {
+        run.write_snapshot(sim);
+        run.append_series(sim.diagnostics());
+        run.record_event(sim.time_s(), "phase", "run");
+        sim.step(1);
+      }
+    } catch (...) {
+    }
+    ::_exit(1);
+  }
+  Child writer(pid);
+  const std::string command =
+      "/usr/bin/python3 " POWDERDEM_IO_TEST_DIR "/poll_run_file.py '" + path.string() + "' 2";
   const int status = std::system(command.c_str());
   ASSERT_TRUE(WIFEXITED(status)) << command;
   if (WEXITSTATUS(status) == 77) GTEST_SKIP() << "h5py is not installed for /usr/bin/python3";

@@ -89,6 +89,23 @@ TEST(ServerConfig, LoopbackEndpoints) {
   EXPECT_FALSE(is_loopback_endpoint("udp://127.0.0.1:5555"));
 }
 
+TEST(ServerConfig, BindTargetsZeroMqAccepts) {
+  EXPECT_EQ(bind_target("tcp://localhost:5555").endpoint, "tcp://127.0.0.1:5555");
+  EXPECT_FALSE(bind_target("tcp://localhost:*").ipv6);
+  EXPECT_EQ(bind_target("tcp://[::1]:*").endpoint, "tcp://[::1]:*");
+  EXPECT_TRUE(bind_target("tcp://[::1]:*").ipv6);
+  EXPECT_FALSE(bind_target("tcp://127.0.0.1:1").ipv6);
+  EXPECT_EQ(bind_target("ipc:///tmp/x").endpoint, "ipc:///tmp/x");
+}
+
+TEST(ServerConfig, WildcardsAreAdvertisedAsLoopback) {
+  EXPECT_EQ(connectable_endpoint("tcp://0.0.0.0:40213"), "tcp://127.0.0.1:40213");
+  EXPECT_EQ(connectable_endpoint("tcp://[::]:40213"), "tcp://[::1]:40213");
+  EXPECT_EQ(connectable_endpoint("tcp://192.168.1.2:7"), "tcp://192.168.1.2:7");
+  EXPECT_EQ(connectable_endpoint("tcp://127.0.0.1:7"), "tcp://127.0.0.1:7");
+  EXPECT_EQ(connectable_endpoint("ipc:///tmp/x"), "ipc:///tmp/x");
+}
+
 TEST(ServerConfig, RefusesNonLoopbackWithoutCurveAndHalfCurve) {
   ServerConfig c = parse({"--data-dir", "/d", "--bind", "tcp://0.0.0.0:5555"});
   EXPECT_THROW(validate_server_config(c), UsageError);

@@ -54,6 +54,19 @@ std::size_t parse_byte_size(std::string_view text);
 // localhost, and ipc or inproc.
 bool is_loopback_endpoint(std::string_view endpoint);
 
+// ZeroMQ binds interfaces and IP addresses, not host names, and IPv6 addresses only on a socket
+// with ZMQ_IPV6 set: what to bind for an endpoint as given ("localhost" is bound as 127.0.0.1),
+// and whether the socket needs ZMQ_IPV6 (a bracketed IPv6 address).
+struct BindTarget {
+  std::string endpoint;
+  bool ipv6 = false;
+};
+BindTarget bind_target(std::string_view endpoint);
+
+// The endpoint a client on this machine connects to, for one as bound: the wildcard addresses
+// (0.0.0.0, [::]) become the loopback ones, since no client can connect to a wildcard.
+std::string connectable_endpoint(std::string_view bound);
+
 extern const char* const kUsage;
 
 }  // namespace powderdem::server

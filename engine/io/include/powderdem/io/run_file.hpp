@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <string_view>
 
 #include "powderdem/simulation.hpp"
@@ -35,5 +36,20 @@ class RunFile {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// What a run file says about its run, for listing the runs found on disk: the scene, the last
+// series row's time, step and body count, the phase of the last "phase" event and the text of
+// the last "failure" event (empty when there is none).
+struct RunFileSummary {
+  std::string scene_json;
+  double time_s = 0.0;
+  std::int64_t step = 0;
+  std::int64_t body_count = 0;
+  std::string phase;
+  std::string failure;
+};
+
+// Throws std::runtime_error naming the path when it is not a readable powderdem run file.
+RunFileSummary read_run_file_summary(const std::filesystem::path& h5_path);
 
 }  // namespace powderdem::io
