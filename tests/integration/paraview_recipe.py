@@ -7,17 +7,17 @@ message when the recipe does not give BODIES spheres of radius RADIUS_M.
 """
 import sys
 
-from paraview.simple import (  # noqa: I001 (pvpython's module)
+from paraview.simple import (
     ColorBy,
     GetActiveViewOrCreate,
     Glyph,
     Hide,
-    OpenDataFile,
     Render,
     ResetCamera,
     SaveScreenshot,
     Show,
     UpdatePipeline,
+    XDMFReader,
 )
 
 
@@ -28,10 +28,10 @@ def check(condition, message):
 
 def main():
     xdmf, out_dir, bodies, radius_m = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
-    # 1. File > Open the sidecar, Apply.
-    run = OpenDataFile(xdmf)
-    check(run is not None, "ParaView cannot open " + xdmf)
-    UpdatePipeline(proxy=run)
+    # 1. File > Open the sidecar with the "XDMF Reader", Apply. (ParaView 5.11's Xdmf3 readers,
+    # which it offers first, read the file without error but give no points.)
+    run = XDMFReader(FileNames=[xdmf])
+    UpdatePipeline(proxy=run, time=run.TimestepValues[0])
     points = run.GetDataInformation().GetNumberOfPoints()
     check(points == bodies, "the sidecar has %d points, expected %d" % (points, bodies))
     view = GetActiveViewOrCreate("RenderView")
@@ -43,7 +43,7 @@ def main():
     display.SetRepresentationType("Point Gaussian")
     display.ShaderPreset = "Sphere"
     display.ScaleByArray = 1
-    display.ScaleArray = ["POINTS", "radius"]
+    display.SetScaleArray = ["POINTS", "radius"]
     display.UseScaleFunction = 0
     display.GaussianRadius = 1.0
     ColorBy(display, ("POINTS", "temperature"))
