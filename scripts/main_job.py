@@ -120,7 +120,7 @@ def write_figure(run_file: Path, monitor: TemperatureMonitor, figure: Path) -> N
     x_range_mm = (box["lower_m"].get("x", 0.0) * 1e3, box["upper_m"].get("x", 0.0) * 1e3)
     z_low_mm = (geometry["substrate_z"] if geometry["substrate_z"] is not None
                 else geometry["lower_z"]) * 1e3 - 0.03
-    z_max_mm = max(x[:, 2].max() for _, x, _, _, _ in views) * 1e3 * 1.15
+    z_max_mm = max((x[:, 2] + r).max() for _, x, _, _, r in views) * 1e3 * 1.15
     speeds_mm_s = [np.linalg.norm(v, axis=1) * 1e3 for _, _, v, _, _ in views[:-1]]
     speed_max = max(float(s.max()) for s in speeds_mm_s if s.size) if speeds_mm_s else 1.0
     for k, (ax, (t, x, v, temperature, radius)) in enumerate(zip(axes, views)):
