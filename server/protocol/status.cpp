@@ -42,6 +42,9 @@ v1::Reply error_reply(const std::exception& error) {
   if (dynamic_cast<const io::LinkRefused*>(&error) != nullptr) {
     return error_reply(v1::STATUS_CODE_FAILED_PRECONDITION, "", error.what());
   }
+  if (dynamic_cast<const io::NoSpace*>(&error) != nullptr) {
+    return error_reply(v1::STATUS_CODE_RESOURCE_EXHAUSTED, "", error.what());
+  }
   if (dynamic_cast<const std::invalid_argument*>(&error) != nullptr) {
     return error_reply(v1::STATUS_CODE_INVALID_ARGUMENT, "", error.what());
   }

@@ -110,6 +110,9 @@ class CliTest(ServerTestCase):
         self.assertIn("cp1", path)
         restored = self.cli("restore", path, "--run-id", "again").stdout
         self.assertIn("again", restored)
+        by_name = self.cli("restore", "--from-run", "long", "--checkpoint", "cp1", "--run-id", "more")
+        self.assertIn("more", by_name.stdout)
+        self.cli("delete", "more")
         self.assertIn("deleted long", self.cli("delete", "long").stdout)
         self.assertRegex(self.cli("status").stdout, r"long +STOPPED", "its files stay, listed")
 

@@ -206,8 +206,12 @@ def build_parser() -> argparse.ArgumentParser:
     checkpoint.add_argument("run")
     checkpoint.add_argument("name", nargs="?")
 
-    restore = commands.add_parser("restore", help="a new run from a checkpoint")
-    restore.add_argument("path")
+    restore = commands.add_parser(
+        "restore", help="a new run from a checkpoint: its path, or --from-run with --checkpoint"
+    )
+    restore.add_argument("path", nargs="?")
+    restore.add_argument("--from-run", help="the run the checkpoint belongs to (also a STOPPED one)")
+    restore.add_argument("--checkpoint", help="the checkpoint's name, one of the run's checkpoints")
     restore.add_argument("--run-id")
 
     for name, help_text in (
@@ -411,7 +415,8 @@ def run_command(args: argparse.Namespace) -> int:
             saved = client.checkpoint(args.run, args.name)
             print(f"{saved.path}  (t = {saved.time_s:.6g} s, step {saved.step})")
         elif args.command == "restore":
-            print(format_run(client.restore(args.path, run_id=args.run_id)))
+            print(format_run(client.restore(args.path, source_run_id=args.from_run,
+                                            checkpoint_name=args.checkpoint, run_id=args.run_id)))
         elif args.command == "pause":
             print(format_run(client.pause(args.run)))
         elif args.command == "resume":

@@ -42,6 +42,18 @@ void sync_to_disk(const std::filesystem::path& path) {
   }
 }
 
+// Headers and names of the datasets, beyond their values.
+constexpr std::uint64_t kMetadataBytes = 1 << 20;
+
+std::uint64_t archive_bytes(const StateArchive& state) {
+  std::uint64_t bytes = 0;
+  for (const auto& [name, values] : state.reals) bytes += values.size() * sizeof(double) + 1024;
+  for (const auto& [name, values] : state.integers) {
+    bytes += values.size() * sizeof(std::int64_t) + 1024;
+  }
+  return bytes;
+}
+
 template <class T>
 void write_arrays(hid_t file, const char* group_name,
                   const std::map<std::string, std::vector<T>>& arrays) {
@@ -93,7 +105,10 @@ void write_checkpoint(const std::filesystem::path& path, std::string_view scene_
   temporary += ".partial";
   hdf5::about_file(path, [&] {
     try {
-      Handle file = hdf5::create_file(create_without_following(temporary));
+      const Descriptor created = create_without_following(temporary);
+      // A full disk is refused before HDF5 holds data it cannot write.
+      reserve_beyond_end(created, archive_bytes(state) + kMetadataBytes);
+      Handle file = hdf5::create_file(created);
       hdf5::write_string_attribute(file.get(), "format", kFormat);
       hdf5::write_attribute(file.get(), "format_version", kFormatVersion);
       hdf5::write_string_attribute(file.get(), "scene", scene_json);

@@ -57,7 +57,8 @@ Handle check(hid_t id, Handle::Closer close, std::string_view what);
 void check(herr_t status, std::string_view what);
 
 // Runs `body` with HDF5's automatic error printing off, and prefixes any std::runtime_error it
-// throws (but LinkRefused) with `file`, so every message names the file it is about.
+// throws with `file` (but LinkRefused, which names it already), so every message names the file
+// it is about; LinkRefused and NoSpace keep their types.
 template <class Body>
 decltype(auto) about_file(const std::filesystem::path& file, Body&& body) {
   H5E_auto2_t printer = nullptr;
@@ -73,6 +74,8 @@ decltype(auto) about_file(const std::filesystem::path& file, Body&& body) {
     return body();
   } catch (const LinkRefused&) {
     throw;  // names the path already, and keeps its type for the caller
+  } catch (const NoSpace& e) {
+    throw NoSpace(file.string() + ": " + e.what());
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(file.string() + ": " + e.what());
   }

@@ -1,6 +1,10 @@
 #include "powderdem/io/files.hpp"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <sstream>
@@ -94,6 +98,50 @@ TEST(RunFileAndCheckpoint, AreNotCreatedThroughALink) {
   fs::create_symlink(outside.victim, dir / "state.h5.partial");
   EXPECT_THROW(write_checkpoint(dir / "state.h5", "{}", StateArchive{}), LinkRefused);
   EXPECT_TRUE(outside.untouched());
+}
+
+// In a child process under a file size limit (SIGXFSZ ignored, so writes past it fail with
+// EFBIG instead of killing the process): what no longer fits is refused with NoSpace before
+// HDF5 writes any of it, and the run file still records the failure and closes cleanly.
+TEST(NoSpace, WritesThatDoNotFitAreRefusedBeforeHdf5StartsThem) {
+  testing::ScratchDir dir;
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    int outcome = 10;
+    try {
+      ::signal(SIGXFSZ, SIG_IGN);
+      const rlimit limit{2 << 20, 2 << 20};
+      ::setrlimit(RLIMIT_FSIZE, &limit);
+      StateArchive large;
+      large.reals["big"] = std::vector<double>(1 << 19);  // 4 MiB
+      try {
+        write_checkpoint(dir / "state.h5", "{}", large);
+      } catch (const NoSpace&) {
+        outcome = 20;
+      }
+      Simulation sim(testing::resting_spheres());
+      RunFile run(dir / "run.h5", "{}");
+      run.write_snapshot(sim);
+      try {
+        for (int k = 0; k < 100'000; ++k) run.append_series(sim.diagnostics());
+      } catch (const NoSpace&) {
+        run.record_event(sim.time_s(), "failure", "full");
+        outcome = 30;
+      }
+    } catch (...) {
+      outcome = 40;
+    }
+    ::_exit(outcome == 30 && !fs::exists(dir / "state.h5.partial") ? 0 : outcome);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "the writer died of signal " << WTERMSIG(status);
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  const testing::H5Object file = testing::open_read_only(dir / "run.h5");
+  EXPECT_EQ(testing::read_strings(file.get(), "/events/text"), std::vector<std::string>{"full"});
+  EXPECT_EQ(testing::scalar_attribute<std::int64_t>(file.get(), "/snapshots", "committed"), 1);
+  EXPECT_GT(testing::scalar_attribute<std::int64_t>(file.get(), "/series", "committed"), 10);
 }
 
 }  // namespace
