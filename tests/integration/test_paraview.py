@@ -18,6 +18,24 @@ HERE = Path(__file__).resolve().parent
 
 
 class ParaViewRecipeTest(unittest.TestCase):
+    def virtual_display(self) -> str:
+        """Debian's ParaView renders through GLX: without a display, on an Xvfb of its own, on a
+        display number Xvfb picks itself (-displayfd), so parallel tests do not collide."""
+        if shutil.which("Xvfb") is None:
+            self.skipTest("no DISPLAY and no Xvfb (Debian: apt-get install xvfb)")
+        read_end, write_end = os.pipe()
+        server = subprocess.Popen(
+            ["Xvfb", "-displayfd", str(write_end), "-nolisten", "tcp", "-screen", "0", "1024x768x24"],
+            pass_fds=(write_end,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        )
+        os.close(write_end)
+        self.addCleanup(server.wait, 10)
+        self.addCleanup(server.terminate)
+        with os.fdopen(read_end) as announced:
+            number = announced.readline().strip()
+        self.assertTrue(number, "Xvfb did not start")
+        return f":{number}"
+
     def test_recipe_draws_every_body_at_its_radius(self):
         pvpython = shutil.which("pvpython")
         if pvpython is None:
@@ -34,10 +52,11 @@ class ParaViewRecipeTest(unittest.TestCase):
             command = [pvpython, "--force-offscreen-rendering", str(HERE / "paraview_recipe.py"),
                        str(out / "run.xdmf"), str(out), str(4 * 3 * 2),
                        repr(small_scenes.DIAMETER_M / 2)]
-            # Debian's ParaView renders through GLX: without a display, on a virtual one.
-            if not os.environ.get("DISPLAY") and shutil.which("xvfb-run"):
-                command = ["xvfb-run", "-a", *command]
-            shown = subprocess.run(command, capture_output=True, text=True, timeout=300)
+            environment = dict(os.environ)
+            if not environment.get("DISPLAY"):
+                environment["DISPLAY"] = self.virtual_display()
+            shown = subprocess.run(command, capture_output=True, text=True, timeout=300,
+                                   env=environment)
             self.assertEqual(shown.returncode, 0, shown.stdout + shown.stderr)
             for name in ("point_gaussian.png", "glyph.png"):
                 image = out / name
