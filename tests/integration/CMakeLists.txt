@@ -31,3 +31,8 @@ foreach(test_file ${integration_tests})
     TIMEOUT 180
     ENVIRONMENT "PYTHONPATH=${client_pythonpath}:${PROJECT_SOURCE_DIR}/tests/support;POWDERDEMD=$<TARGET_FILE:powderdemd>;POWDERDEM=$<TARGET_FILE:powderdem>;POWDERDEM_SCENE_DIR=${PROJECT_SOURCE_DIR}/scenes;PYTHONDONTWRITEBYTECODE=1;${powderdem_test_environment}")
 endforeach()
+# ParaView's X connection to the test's own Xvfb was refused now and then while other tests ran
+# beside it (not once alone): it runs by itself.
+if(TEST integration.test_paraview)
+  set_tests_properties(integration.test_paraview PROPERTIES RUN_SERIAL TRUE)
+endif()

@@ -25,7 +25,8 @@ class ParaViewRecipeTest(unittest.TestCase):
             self.skipTest("no DISPLAY and no Xvfb (Debian: apt-get install xvfb)")
         read_end, write_end = os.pipe()
         server = subprocess.Popen(
-            ["Xvfb", "-displayfd", str(write_end), "-nolisten", "tcp", "-screen", "0", "1024x768x24"],
+            ["Xvfb", "-displayfd", str(write_end), "-nolisten", "tcp", "-ac", "-screen", "0",
+             "1024x768x24"],
             pass_fds=(write_end,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
         )
         os.close(write_end)
@@ -57,6 +58,10 @@ class ParaViewRecipeTest(unittest.TestCase):
                 environment["DISPLAY"] = self.virtual_display()
             shown = subprocess.run(command, capture_output=True, text=True, timeout=300,
                                    env=environment)
+            if "bad X server connection" in shown.stderr + shown.stdout:
+                # A fresh Xvfb now and then refuses the first connection on a busy machine.
+                shown = subprocess.run(command, capture_output=True, text=True, timeout=300,
+                                       env=environment)
             self.assertEqual(shown.returncode, 0, shown.stdout + shown.stderr)
             for name in ("point_gaussian.png", "glyph.png"):
                 image = out / name

@@ -34,5 +34,8 @@ Descriptor create_without_following(const std::filesystem::path& path);
 // that grow the file by up to that much cannot fail for want of space. Returns false where the
 // file system cannot (then nothing is reserved); throws NoSpace when there is no room.
 bool reserve_beyond_end(const Descriptor& file, std::uint64_t bytes);
+// Gives back what reserve_beyond_end kept past the end (at most `bytes`, the largest reservation),
+// once nothing more will be written.
+void release_beyond_end(const Descriptor& file, std::uint64_t bytes) noexcept;
 
 }  // namespace powderdem::io

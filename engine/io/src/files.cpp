@@ -96,6 +96,16 @@ bool reserve_beyond_end(const Descriptor& file, std::uint64_t bytes) {
   throw std::runtime_error("cannot reserve space: " + system_reason(error));
 }
 
+void release_beyond_end(const Descriptor& file, std::uint64_t bytes) noexcept {
+  struct stat status {};
+  if (bytes == 0 || ::fstat(file.get(), &status) != 0) return;
+  // ext4 frees blocks past the end on a truncation to the same size but punches no hole there;
+  // tmpfs does the opposite. Failures change nothing: the blocks stay, the data is whole.
+  [[maybe_unused]] const int truncated = ::ftruncate(file.get(), status.st_size);
+  ::fallocate(file.get(), FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, status.st_size,
+              static_cast<off_t>(bytes));
+}
+
 fs::path create_directories_below(const fs::path& root, const fs::path& relative) {
   if (relative.is_absolute()) {
     throw std::invalid_argument("'" + relative.string() + "' is not a relative path");

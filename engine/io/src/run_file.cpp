@@ -199,6 +199,7 @@ struct RunFile::Impl {
   std::vector<XdmfGrid> grids;
   Descriptor descriptor;  // the file HDF5 writes, for reserving space ahead of each write
   bool reserving = true;  // false where the file system cannot reserve
+  std::uint64_t largest_reservation = 0;
 
   Impl(const std::filesystem::path& h5_path, std::string_view scene_json)
       : path(h5_path),
@@ -227,6 +228,21 @@ struct RunFile::Impl {
     event_text = create_column(events.get(), "text", string_type.get(), "");
     flush();
   }
+
+  // Every handle closed, the file last, before the room kept past its end is given back: the
+  // closing flush may still use it.
+  ~Impl() {
+    series = {};
+    heat_series = {};
+    wall_series.clear();
+    for (Handle* handle : {&event_time, &event_kind, &event_text, &events, &string_type,
+                           &series_group, &snapshots, &file}) {
+      *handle = Handle();
+    }
+    release_beyond_end(descriptor, largest_reservation);
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
 
   void write_snapshot(const Simulation& sim) {
     const bool with_spheres = std::any_of(sim.bodies().shape.begin(), sim.bodies().shape.end(),
@@ -331,7 +347,9 @@ struct RunFile::Impl {
   // a failure record beyond: HDF5 is then left with nothing it cannot flush. Events are small and
   // rare and reserve nothing: they use the room.
   void reserve(std::uint64_t bytes) {
-    if (reserving) reserving = reserve_beyond_end(descriptor, bytes + kFailureRoom);
+    if (!reserving) return;
+    largest_reservation = std::max(largest_reservation, bytes + kFailureRoom);
+    reserving = reserve_beyond_end(descriptor, bytes + kFailureRoom);
   }
 
   // HDF5 writes the metadata of a flush in no set order, and may write some of it before any

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -98,6 +99,20 @@ TEST(RunFileAndCheckpoint, AreNotCreatedThroughALink) {
   fs::create_symlink(outside.victim, dir / "state.h5.partial");
   EXPECT_THROW(write_checkpoint(dir / "state.h5", "{}", StateArchive{}), LinkRefused);
   EXPECT_TRUE(outside.untouched());
+}
+
+// The room kept free past the end of a run file while it is written is given back when it closes.
+TEST(NoSpace, AClosedRunFileKeepsNoRoomOnDisk) {
+  testing::ScratchDir dir;
+  {
+    Simulation sim(testing::resting_spheres());
+    RunFile run(dir / "run.h5", "{}");
+    run.write_snapshot(sim);
+    run.append_series(sim.diagnostics());
+  }
+  struct stat status {};
+  ASSERT_EQ(::stat((dir / "run.h5").c_str(), &status), 0);
+  EXPECT_LE(status.st_blocks * 512, status.st_size + (64 << 10));
 }
 
 // In a child process under a file size limit (SIGXFSZ ignored, so writes past it fail with
