@@ -42,3 +42,8 @@ set_tests_properties(soak.server PROPERTIES
   LABELS "soak;slow"
   TIMEOUT 90000
   ENVIRONMENT "PYTHONPATH=${client_pythonpath}:${PROJECT_SOURCE_DIR}/tests/support;POWDERDEMD=$<TARGET_FILE:powderdemd>;POWDERDEM_SCENE_DIR=${PROJECT_SOURCE_DIR}/scenes;PYTHONDONTWRITEBYTECODE=1")
+# ParaView's X connection to the test's own Xvfb was refused now and then while other tests ran
+# beside it (not once alone): it runs by itself.
+if(TEST integration.test_paraview)
+  set_tests_properties(integration.test_paraview PROPERTIES RUN_SERIAL TRUE)
+endif()

@@ -110,7 +110,8 @@ class StudyRunTest(ServerTestCase):
             for figures in table.values():
                 self.assertGreater(figures["packing_fraction"], 0.2)
             self.assertTrue((Path(out) / "spreading_vs_alpha.png").is_file())
-        self.assertEqual(self.client.list_runs(), [])  # the sweep deleted its runs
+        # The sweep deleted its runs: the server keeps them only as STOPPED, on disk.
+        self.assertEqual({r.state for r in self.client.list_runs()}, {"STOPPED"})
 
 
 class OptimiseTest(unittest.TestCase):
