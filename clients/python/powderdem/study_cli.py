@@ -191,8 +191,8 @@ def sweep(args: argparse.Namespace) -> int:
 
 def shared_study(optuna, args: argparse.Namespace, attempts: int = 5):
     """The study in the shared storage, created by whichever worker comes first. Workers started
-    together race to create SQLite's tables; the loser sees "table ... already exists" and
-    simply loads the study on its next attempt."""
+    together race to create the storage's tables ("table ... already exists", a duplicate schema
+    version); the loser simply loads the study on its next attempt."""
     import sqlalchemy.exc
 
     for attempt in range(attempts):
@@ -200,7 +200,7 @@ def shared_study(optuna, args: argparse.Namespace, attempts: int = 5):
             return optuna.create_study(study_name=args.study_name, storage=args.storage,
                                        direction="maximize", load_if_exists=True,
                                        sampler=optuna.samplers.TPESampler(seed=args.seed))
-        except sqlalchemy.exc.OperationalError:
+        except (sqlalchemy.exc.OperationalError, sqlalchemy.exc.IntegrityError):
             if attempt + 1 == attempts:
                 raise
             time.sleep(0.2 * (attempt + 1))
