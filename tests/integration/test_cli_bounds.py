@@ -9,24 +9,15 @@ the unbounded cases used to cost.
 from __future__ import annotations
 
 import json
-import os
 import subprocess
-import tempfile
 import unittest
-from pathlib import Path
 
 import h5py
 
 import small_scenes
+from cli_fixture import CliTestCase, binary
 
-TIMEOUT_S = 30  # each refusal comes in well under a second
 
-
-def binary() -> str:
-    path = os.environ.get("POWDERDEM")
-    if not path:
-        raise unittest.SkipTest("POWDERDEM (the powderdem binary) is not set")
-    return path
 
 
 def memory_available_bytes() -> float:
@@ -62,23 +53,10 @@ def head_on(gap_steps: float = 3.5) -> dict:
     }
 
 
-class CliBoundsTest(unittest.TestCase):
-    def setUp(self) -> None:
-        temporary = tempfile.TemporaryDirectory(prefix="powderdem-bounds-")
-        self.addCleanup(temporary.cleanup)
-        self.dir = Path(temporary.name)
+class CliBoundsTest(CliTestCase):
+    directory_prefix = "powderdem-bounds-"
 
-    def powderdem(self, *args: str, status: int, timeout: float = TIMEOUT_S
-                  ) -> subprocess.CompletedProcess:
-        result = subprocess.run([binary(), *args], capture_output=True, text=True,
-                                timeout=timeout)
-        self.assertEqual(result.returncode, status, f"powderdem {' '.join(args)}:\n{result.stderr}")
-        return result
 
-    def scene_file(self, scene: dict) -> str:
-        path = self.dir / f"{scene['name']}-{len(list(self.dir.iterdir()))}.json"
-        path.write_text(json.dumps(scene))
-        return str(path)
 
     def refused(self, scene: dict, *sets: str, path: str, limit: str, command: str = "validate"
                 ) -> str:

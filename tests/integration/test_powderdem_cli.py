@@ -7,9 +7,6 @@ its HDF5 output with h5py.
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import tempfile
 import unittest
 from pathlib import Path
 
@@ -17,33 +14,15 @@ import h5py
 import numpy as np
 
 import small_scenes
+from cli_fixture import CliTestCase
 from server_fixture import REPO_ROOT
 
 
-def binary() -> str:
-    path = os.environ.get("POWDERDEM")
-    if not path:
-        raise unittest.SkipTest("POWDERDEM (the powderdem binary) is not set")
-    return path
+
+class PowderdemCliTest(CliTestCase):
+    directory_prefix = "powderdem-cli-"
 
 
-class PowderdemCliTest(unittest.TestCase):
-    def setUp(self) -> None:
-        temporary = tempfile.TemporaryDirectory(prefix="powderdem-cli-")
-        self.addCleanup(temporary.cleanup)
-        self.dir = Path(temporary.name)
-
-    def powderdem(self, *args: str, status: int = 0,
-                  environment: dict[str, str] | None = None) -> subprocess.CompletedProcess:
-        result = subprocess.run([binary(), *args], capture_output=True, text=True, timeout=120,
-                                env={**os.environ, **(environment or {})})
-        self.assertEqual(result.returncode, status, f"powderdem {' '.join(args)}:\n{result.stderr}")
-        return result
-
-    def scene_file(self, scene: dict) -> str:
-        path = self.dir / f"{scene['name']}-{len(list(self.dir.iterdir()))}.json"
-        path.write_text(json.dumps(scene))
-        return str(path)
 
     def test_validate_prints_the_derived_quantities(self) -> None:
         out = self.powderdem("validate", str(REPO_ROOT / "scenes" / "spread-spheres.json")).stdout
