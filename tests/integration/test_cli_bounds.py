@@ -18,8 +18,6 @@ import small_scenes
 from cli_fixture import CliTestCase, binary
 
 
-
-
 def memory_available_bytes() -> float:
     with open("/proc/meminfo", encoding="ascii") as meminfo:
         for line in meminfo:
