@@ -252,6 +252,9 @@ DepositedLayer deposited_layer(const BodyArrays& bodies, const SphereArrays* sph
   layer.z_bin_m = settings.z_bin_m > 0.0 ? settings.z_bin_m : d50 / 6.0;
   const double z_max = settings.z_max_m > 0.0 ? settings.z_max_m : 2.0 * geometry.gap_m();
   const int nx = bin_count(layer.x_begin_m, layer.x_end_m, layer.x_bin_m);
+  // Bins of equal width that end exactly at the layer's end: a last bin reaching past it would
+  // hold fewer bodies for its width and bias P(x) there.
+  if (nx > 0) layer.x_bin_m = length / nx;
   const int nz = bin_count(0.0, z_max, layer.z_bin_m);
   layer.coordination_number = kNaN;
   layer.populations.resize(static_cast<std::size_t>(std::max(population_count, 0)));

@@ -112,6 +112,23 @@ TEST(DepositedLayer, CoordinationCountsTouchingBodiesAcrossThePeriodicWidth) {
   EXPECT_TRUE(std::isnan(deposited_layer(bodies, nullptr, g, 1, settings).coordination_number));
 }
 
+TEST(DepositedLayer, DefaultBinsDivideTheLayerExactly) {
+  BodyArrays bodies;
+  SphereArrays spheres;
+  const int nx = 21;  // 0.63 mm: seven bins of 0.09 mm, three columns each
+  for (int ix = 0; ix < nx; ++ix)
+    for (int iy = 0; iy < 2; ++iy)
+      add_body(bodies, spheres, Vector3(1e-3 + (ix + 0.5) * kD, (iy + 0.5) * kD, kR), 0);
+  LayerSettings settings;
+  settings.x_begin_m = 1e-3;
+  settings.x_end_m = 1e-3 + nx * kD;
+  const DepositedLayer layer =
+      deposited_layer(bodies, &spheres, test_geometry(5e-3, 2 * kD), 1, settings);
+  EXPECT_NEAR(layer.x_bin_m, 0.09e-3, 1e-15);
+  ASSERT_EQ(layer.populations[0].p_x_per_m.size(), 7u);
+  for (const double p : layer.populations[0].p_x_per_m) EXPECT_NEAR(p, 1.0 / (nx * kD), 1e-6);
+}
+
 TEST(DepositedLayer, LeavesOutBodiesAheadOfTheBladeAndPastTheBedEnd) {
   BodyArrays bodies;
   SphereArrays spheres;

@@ -113,7 +113,7 @@ BladeTemperature blade_temperature(const BodyArrays& bodies, const SpreadingGeom
 struct LayerSettings {
   double x_begin_m = 0.0;
   double x_end_m = 0.0;  // also capped by the blade's back face and the bed end
-  double x_bin_m = 0.0;  // 0: 0.1 mm, at least D50
+  double x_bin_m = 0.0;  // 0: 0.1 mm, at least D50; widened to divide the layer exactly
   double z_bin_m = 0.0;  // 0: D50 / 6
   double z_max_m = 0.0;  // 0: 2 gaps
 };
