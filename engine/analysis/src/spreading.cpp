@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <set>
 #include <stdexcept>
 #include <utility>
 
@@ -120,6 +119,10 @@ SpreadingGeometry spreading_geometry(const SimulationConfig& config, double blad
   return g;
 }
 
+double FreeSurface::column_centre_m(std::size_t column) const {
+  return x_begin_m + (static_cast<double>(column) + 0.5) * column_width_m;
+}
+
 int FreeSurface::column_of(double x_m) const {
   if (!(x_m >= x_begin_m) || column_width_m <= 0.0) return -1;
   const auto column = static_cast<std::size_t>((x_m - x_begin_m) / column_width_m);
@@ -158,17 +161,14 @@ HeapAngle heap_angle(const BodyArrays& bodies, double substrate_z_m, double d50_
   for (std::size_t c = 0; c < tops.size(); ++c)
     if (!std::isnan(tops[c]) && (peak == tops.size() || tops[c] > tops[peak])) peak = c;
   if (peak == tops.size()) return heap;
-  const auto centre = [&](std::size_t c) {
-    return surface.x_begin_m + (static_cast<double>(c) + 0.5) * surface.column_width_m;
-  };
   heap.height_m = tops[peak] - substrate_z_m;
-  heap.peak_x_m = centre(peak);
+  heap.peak_x_m = surface.column_centre_m(peak);
   const double low = substrate_z_m + settings.fit_low_fraction * heap.height_m;
   const double high = substrate_z_m + settings.fit_high_fraction * heap.height_m;
   std::vector<std::pair<double, double>> left, right;
   for (std::size_t c = 0; c < tops.size(); ++c) {
     if (std::isnan(tops[c]) || tops[c] < low || tops[c] > high) continue;
-    (c < peak ? left : right).emplace_back(centre(c), tops[c]);
+    (c < peak ? left : right).emplace_back(surface.column_centre_m(c), tops[c]);
   }
   heap.left_angle_deg = fitted_angle_deg(left);
   heap.right_angle_deg = fitted_angle_deg(right);
@@ -202,8 +202,7 @@ SurfaceFlow surface_flow(const BodyArrays& bodies, const SpreadingGeometry& geom
   std::vector<std::pair<double, double>> heap_tops;
   for (std::size_t c = 0; c < foot; ++c) {
     flow.heap_height_m = std::max(flow.heap_height_m, tops[c] - geometry.substrate_z_m);
-    heap_tops.emplace_back(surface.x_begin_m + (static_cast<double>(c) + 0.5) * surface.column_width_m,
-                           tops[c]);
+    heap_tops.emplace_back(surface.column_centre_m(c), tops[c]);
   }
   flow.heap_angle_deg = fitted_angle_deg(heap_tops);
   double speed_sum = 0.0;

@@ -295,6 +295,7 @@ struct RunFile::Impl {
   ~Impl() {
     series = {};
     heat_series = {};
+    spreading_series = {};
     wall_series.clear();
     for (Handle* handle : {&event_time, &event_kind, &event_text, &events, &string_type,
                            &series_group, &snapshots, &file}) {

@@ -47,6 +47,7 @@ struct FreeSurface {
   double column_width_m = 0.0;
   std::vector<double> top_z_m;
   int column_of(double x_m) const;  // -1 outside
+  double column_centre_m(std::size_t column) const;
 };
 FreeSurface free_surface(const BodyArrays& bodies, double x_begin_m, double x_end_m,
                          double column_width_m);
