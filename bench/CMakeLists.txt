@@ -1,7 +1,7 @@
 # Benchmarks print figures; they never fail on speed. Results: docs/benchmarks.md.
 if(TARGET powderdem_scene)
   add_executable(bench_settle bench_settle.cpp)
-  target_link_libraries(bench_settle PRIVATE powderdem_scene)
+  target_link_libraries(bench_settle PRIVATE powderdem_scene powderdem_io)
   powderdem_warnings(bench_settle)
   add_executable(bench_heat bench_heat.cpp)
   target_link_libraries(bench_heat PRIVATE powderdem_scene)

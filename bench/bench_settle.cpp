@@ -2,10 +2,14 @@
 // 20,000 steps once the bed has settled, and where a settled step's time goes, stage by stage.
 //
 //   bench_settle [--threads N] [--steps N] [--set path=value]... [SCENE.json ...]
+//   bench_settle --restart CKPT.h5 --steps N [--threads N] [--set path=value]...
 //     --threads N   threads for the passes (default 1; 0: all cores)
 //     --steps N     stop after N steps instead of at the scene's end time (the last 20,000 of
 //                   them, or all when fewer, count as settled)
-//     --set         a scene field for every scene, as `powderdem run --set` (e.g. heat={})
+//     --set         a scene field for every scene, as `powderdem run --set` (e.g. heat={}); on a
+//                   restart, applied as a mid-run change (heat.interval_steps=1)
+//     --restart     continue a checkpoint (a bed settled by `powderdem run --checkpoint`) for
+//                   --steps steps instead of settling a scene from its start
 //   default scenes: scenes/bench-settle-5k.json and bench-settle-20k.json
 
 #include <algorithm>
@@ -16,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "powderdem/io/checkpoint.hpp"
 #include "powderdem/parallel.hpp"
 #include "powderdem/scene/scene.hpp"
 #include "powderdem/simulation.hpp"
@@ -31,20 +36,33 @@ struct Options {
   std::int64_t steps = 0;  // 0: to the scene's end time
   std::vector<std::string> assignments;  // path=value
   std::vector<std::string> scenes;
+  std::string restart;
 };
+
+powderdem::Simulation start_simulation(const std::string& path, const Options& options) {
+  using namespace powderdem;
+  if (options.restart.empty()) {
+    return Simulation(
+        scene::resolve_scene(bench::load_scene_with(path, options.assignments)).config);
+  }
+  io::Checkpoint saved = io::read_checkpoint(options.restart);
+  v1::Scene description = scene::parse_scene_json(saved.scene_json);
+  Simulation sim(scene::resolve_scene(description).config, saved.state);
+  bench::apply_settings(description, options.assignments);
+  sim.update_parameters(scene::resolve_scene(description).config);
+  return sim;
+}
 
 void measure(const std::string& path, const Options& options) {
   using namespace powderdem;
-  const scene::ResolvedScene resolved =
-      scene::resolve_scene(bench::load_scene_with(path, options.assignments));
   const auto build_start = Clock::now();
-  Simulation sim(resolved.config);
+  Simulation sim = start_simulation(path, options);
   sim.set_threads(options.threads);
   const double setup_s = std::chrono::duration<double>(Clock::now() - build_start).count();
   const auto total_steps =
-      options.steps > 0
-          ? options.steps
-          : static_cast<std::int64_t>(std::llround(resolved.config.end_time_s / sim.dt_s()));
+      options.steps > 0 ? options.steps
+                        : static_cast<std::int64_t>(
+                              std::llround((sim.config().end_time_s - sim.time_s()) / sim.dt_s()));
   // Rates count spheres (a clump counts each of its spheres); the body count is printed beside.
   const std::int64_t spheres = sim.spheres().size();
   std::printf("%s: %lld bodies, %lld spheres, dt %.3g s, %lld steps, %d threads (setup %.2f s)\n",
@@ -108,9 +126,16 @@ Options parse(int argc, char** argv) {
       }
     } else if (arg == "--set" && k + 1 < argc) {
       options.assignments.push_back(argv[++k]);
+    } else if (arg == "--restart" && k + 1 < argc) {
+      options.restart = argv[++k];
     } else {
       options.scenes.push_back(arg);
     }
+  }
+  if (!options.restart.empty()) {
+    if (!options.scenes.empty()) throw std::invalid_argument("--restart takes no scene");
+    if (options.steps == 0) throw std::invalid_argument("--restart needs --steps");
+    options.scenes = {options.restart};
   }
   if (options.scenes.empty()) {
     const auto dir = powderdem::scene::bundled_scene_dir();

@@ -9,9 +9,7 @@
 
 namespace powderdem::bench {
 
-inline v1::Scene load_scene_with(const std::string& path,
-                                 const std::vector<std::string>& assignments) {
-  v1::Scene description = scene::load_scene_file(path);
+inline void apply_settings(v1::Scene& description, const std::vector<std::string>& assignments) {
   for (const std::string& assignment : assignments) {
     const auto equals = assignment.find('=');
     if (equals == std::string::npos)
@@ -19,6 +17,12 @@ inline v1::Scene load_scene_with(const std::string& path,
     scene::set_scene_field_text(description, assignment.substr(0, equals),
                                 assignment.substr(equals + 1));
   }
+}
+
+inline v1::Scene load_scene_with(const std::string& path,
+                                 const std::vector<std::string>& assignments) {
+  v1::Scene description = scene::load_scene_file(path);
+  apply_settings(description, assignments);
   return description;
 }
 
