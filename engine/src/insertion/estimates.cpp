@@ -139,8 +139,9 @@ double estimated_memory_bytes(const SceneSize& size) {
   constexpr double kInsertionCellBytes = 24.0;
   // The cell starts and the per-thread counts of the binning, for up to 16 threads.
   constexpr double kNeighbourCellBytes = 4.0 * (1.0 + 16.0);
-  // Radiation pair: indices, shift, two slots, coefficient, two slot flows (64 bytes), and its
-  // cell list; per contact pair two slot flows and two conductances; per body six doubles.
+  // Radiation pair: indices, shift, coefficient, flow and its entry in the higher sphere's run
+  // (52 bytes), the sorting scratch of a build, and its cell list; per contact pair two slot
+  // flows and two conductances; per body six doubles.
   constexpr double kRadiationPairsPerSphere = 16.0;
   constexpr double kRadiationPairBytes = 80.0;
   const double pairs = size.spheres * size.pairs_per_sphere;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "contact/modulus_kernel.hpp"
+#include "core/branchless.hpp"
 #include "core/parallel_for.hpp"
 #include "pipeline/simulation_impl.hpp"
 #include "thermal/heat_kernels.hpp"
@@ -172,7 +173,8 @@ bool Simulation::Impl::radiation_list_due() const {
   return moved < n;
 }
 
-// Every contact's and radiation pair's heat flow (one writer per slot), in one parallel region.
+// Every contact's and radiation pair's heat flow (one writer per slot or pair), in one parallel
+// region.
 void Simulation::Impl::evaluate_heat_flows() {
   thermal::ThermalState& h = *heat;
   const thermal::HeatTables& tables = h.tables;
@@ -182,9 +184,13 @@ void Simulation::Impl::evaluate_heat_flows() {
   const bool conduction = h.settings.conduction;
   const bool radiation = h.settings.radiation;
   const double d50 = h.settings.reference_diameter_m;
-  const double cutoff =
-      std::min(h.settings.radiation_cutoff_diameters, thermal::kShieldingReachDiameters) * d50;
-  const double cutoff_sq = cutoff * cutoff;
+  const thermal::RadiationInputs radiation_inputs{
+      spheres.position_m,
+      h.sphere_fourth_power_k4,
+      h.radiation_pair_coefficient_w_per_k4,
+      h.shielding,
+      d50,
+      std::min(h.settings.radiation_cutoff_diameters, thermal::kShieldingReachDiameters) * d50};
   // Every slot is written below, zeros for contacts and pairs that exchange nothing: clearing
   // the arrays first would cost a pass over memory as large as the lists.
   if (conduction) {
@@ -192,9 +198,8 @@ void Simulation::Impl::evaluate_heat_flows() {
     h.pair_slot_conductance_w_per_k.resize(2 * pair_count);
     h.wall_contact_heat_w.resize(wall_count);
   }
-  if (radiation) h.radiation_slot_heat_w.resize(2 * radiation_count);
+  if (radiation) h.radiation_pair_heat_w.resize(radiation_count);
   const Eigen::VectorXd& temperature = bodies.temperature_k;
-  const Eigen::VectorXd& fourth = h.body_fourth_power_k4;
   const int chunks =
       chunk_count(team, std::max({pair_count, wall_count, radiation_count}));
   for_each_chunk(chunks, [&](int chunk) {
@@ -203,11 +208,6 @@ void Simulation::Impl::evaluate_heat_flows() {
           [&](std::int64_t k) POWDERDEM_LOOP_BODY {
             const std::int32_t slot_a = incidence.slot_of_a[k];
             const std::int32_t slot_b = incidence.slot_of_b[k];
-            if (!pair_results.touching[k]) {
-              h.pair_slot_heat_w[slot_a] = h.pair_slot_heat_w[slot_b] = 0.0;
-              h.pair_slot_conductance_w_per_k[slot_a] = h.pair_slot_conductance_w_per_k[slot_b] = 0.0;
-              return;
-            }
             const int a = pairs.a[k];
             const int b = pairs.b[k];
             const int oa = spheres.owner[a];
@@ -215,9 +215,13 @@ void Simulation::Impl::evaluate_heat_flows() {
             // Delta_ij: between the bodies' centres of mass, in the pair's periodic image.
             const double distance =
                 (bodies.position_m.col(ob) + pairs.shift_m[k] - bodies.position_m.col(oa)).norm();
-            const double conductance = thermal::conduction_conductance_w_per_k(
-                tables.conductivity(spheres.material[a], spheres.material[b]),
-                pair_results.contact_radius_m[k], distance);
+            // Pairs not in contact are masked, not skipped: about half the listed pairs touch,
+            // in no predictable order.
+            const double conductance =
+                value_where(pair_results.touching[k],
+                            thermal::conduction_conductance_w_per_k(
+                                tables.conductivity(spheres.material[a], spheres.material[b]),
+                                pair_results.contact_radius_m[k], distance));
             const double into_a = conductance * (temperature[ob] - temperature[oa]);
             h.pair_slot_heat_w[slot_a] = into_a;
             h.pair_slot_heat_w[slot_b] = -into_a;
@@ -247,28 +251,9 @@ void Simulation::Impl::evaluate_heat_flows() {
           chunk_range(wall_count, chunk, chunks));
     }
     if (radiation) {
-      const thermal::RadiationList& list = h.radiation;
-      const thermal::ShieldingTable& shielding = h.shielding;
-      run_range(
-          [&](std::int64_t k) POWDERDEM_LOOP_BODY {
-            const int a = list.pairs.a[k];
-            const int b = list.pairs.b[k];
-            const Vector3 separation =
-                spheres.position_m.col(b) + list.pairs.shift_m[k] - spheres.position_m.col(a);
-            const double distance_sq = separation.squaredNorm();
-            if (distance_sq >= cutoff_sq) {
-              h.radiation_slot_heat_w[list.slot_of_a[k]] = 0.0;
-              h.radiation_slot_heat_w[list.slot_of_b[k]] = 0.0;
-              return;
-            }
-            // sigma eps A_uv (T_j^4 - T_i^4), A_uv = (A_u + A_v)/2 G(|r_u - r_v|)   (paper)
-            const double into_a = h.radiation_pair_coefficient_w_per_k4[k] *
-                                  shielding(std::sqrt(distance_sq), d50) *
-                                  (fourth[spheres.owner[b]] - fourth[spheres.owner[a]]);
-            h.radiation_slot_heat_w[list.slot_of_a[k]] = into_a;
-            h.radiation_slot_heat_w[list.slot_of_b[k]] = -into_a;
-          },
-          chunk_range(radiation_count, chunk, chunks));
+      const IndexRange range = chunk_range(radiation_count, chunk, chunks);
+      thermal::radiation_pair_heat(h.radiation, radiation_inputs, range.begin, range.end,
+                                   h.radiation_pair_heat_w.data());
     }
   });
 }
@@ -298,10 +283,7 @@ void Simulation::Impl::sum_body_heat(std::int64_t i) {
       }
     }
     if (h.settings.radiation) {
-      const thermal::RadiationList& list = h.radiation;
-      for (std::int32_t slot = list.row_first[s]; slot < list.row_first[s + 1]; ++slot) {
-        flow_w += h.radiation_slot_heat_w[slot];
-      }
+      flow_w = h.radiation.add_sphere_heat(s, h.radiation_pair_heat_w.data(), flow_w);
       if (h.substrate_wall >= 0) {
         const Wall& substrate = walls[h.substrate_wall];
         // z_u: the height of the sphere's centre above the substrate.
@@ -348,12 +330,16 @@ void Simulation::Impl::heat_update(double step_s) {
   h.body_substrate_radiation_w.resize(n);
   h.body_convection_w.resize(n);
   h.body_rate_per_s.resize(n);
-  h.body_fourth_power_k4.resize(n);
+  if (h.settings.radiation) h.sphere_fourth_power_k4.resize(spheres.size());
   auto flows = [&] {
-    parallel_for(team, n, [&](std::int64_t i) POWDERDEM_LOOP_BODY {
-      const double t2 = bodies.temperature_k[i] * bodies.temperature_k[i];
-      h.body_fourth_power_k4[i] = t2 * t2;
-    });
+    if (h.settings.radiation) {
+      // Per sphere, so that the radiation pass reads one value per side instead of two in a
+      // dependent chain (sphere -> owner -> T).
+      parallel_for(team, spheres.size(), [&](std::int64_t s) POWDERDEM_LOOP_BODY {
+        const double t = bodies.temperature_k[spheres.owner[s]];
+        h.sphere_fourth_power_k4[s] = (t * t) * (t * t);
+      });
+    }
     evaluate_heat_flows();
     parallel_for(team, n, [this](std::int64_t i) POWDERDEM_LOOP_BODY { sum_body_heat(i); });
   };

@@ -7,6 +7,11 @@
 #include <array>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include "core/branchless.hpp"
 #include "powderdem/units.hpp"
 
 namespace powderdem::thermal {
@@ -40,37 +45,96 @@ inline double conduction_conductance_w_per_k(double conductivity_w_per_m_k,
 inline constexpr double kShieldingReachDiameters = 1.0 + 6.0 / 16.0;
 
 // G(d) = 1/2 [1 - erf((d - D50)/(D50/16))]                               (paper, shielding)
-// tabulated over x in [-6, 6] with cubic Hermite interpolation on G and its
-// derivative -exp(-x^2)/sqrt(pi): within 1e-10 of the formula, at a fraction of erf's cost, for
-// the many radiation pairs of every thermal update.
+// tabulated with cubic Hermite interpolation on G and its derivative, within 1e-10 of the
+// formula at a fraction of erf's cost: over x = 16 (d - D50)/D50 in [-6, 6] for a height above
+// the substrate, and over u = (d/D50)^2 in [0.625^2, 1.375^2] for a pair of spheres, whose
+// squared distance needs neither a square root nor a division on the way into the table (the
+// radiation pass's longest chain of dependent instructions).
 class ShieldingTable {
  public:
   ShieldingTable() {
+    // dG/dx = -exp(-x^2)/sqrt(pi), and dx/du = 8/sqrt(u)
     for (int k = 0; k <= kIntervals; ++k) {
       const double x = -kRange + k * kStep;
-      value_[k] = 0.5 * (1.0 - std::erf(x));
-      slope_[k] = -kStep * std::exp(-x * x) / std::sqrt(units::pi);  // dG/dk
+      of_distance_[k] = {0.5 * (1.0 - std::erf(x)),
+                         -kStep * std::exp(-x * x) / std::sqrt(units::pi)};
+      const double u = kFirstSquare + k * kSquareStep;
+      const double xu = 16.0 * (std::sqrt(u) - 1.0);
+      of_square_[k] = {0.5 * (1.0 - std::erf(xu)), -kSquareStep * std::exp(-xu * xu) /
+                                                       std::sqrt(units::pi) * 8.0 / std::sqrt(u)};
     }
   }
   double operator()(double distance_m, double reference_diameter_m) const {
     const double x = 16.0 * (distance_m - reference_diameter_m) / reference_diameter_m;
-    if (!(x > -kRange)) return 1.0;
-    if (!(x < kRange)) return 0.0;
-    const double position = (x + kRange) * (1.0 / kStep);
-    const int k = std::min(static_cast<int>(position), kIntervals - 1);
-    const double t = position - k;
-    const double t2 = t * t;
-    const double t3 = t2 * t;
-    return (2 * t3 - 3 * t2 + 1) * value_[k] + (t3 - 2 * t2 + t) * slope_[k] +
-           (-2 * t3 + 3 * t2) * value_[k + 1] + (t3 - t2) * slope_[k + 1];
+    return interpolate(of_distance_, (x + kRange) * (1.0 / kStep));
   }
+  // G at the squared distance d^2, given 1/D50^2.
+  double of_squared_distance(double distance_sq_m2, double inverse_reference_diameter_sq) const {
+    return interpolate(of_square_, (distance_sq_m2 * inverse_reference_diameter_sq - kFirstSquare) *
+                                       (1.0 / kSquareStep));
+  }
+
+#if defined(__SSE2__)
+  // Two squared distances at once: lane by lane the operations of of_squared_distance, in its
+  // order, so the same bits.
+  __m128d of_squared_distances(__m128d distance_sq_m2,
+                               __m128d inverse_reference_diameter_sq) const {
+    const __m128d unclamped =
+        _mm_mul_pd(_mm_sub_pd(_mm_mul_pd(distance_sq_m2, inverse_reference_diameter_sq),
+                              _mm_set1_pd(kFirstSquare)),
+                   _mm_set1_pd(1.0 / kSquareStep));
+    const __m128d position = _mm_min_pd(_mm_max_pd(unclamped, _mm_setzero_pd()),
+                                        _mm_set1_pd(static_cast<double>(kIntervals)));
+    __m128i k = _mm_cvttpd_epi32(position);
+    k = _mm_add_epi32(k, _mm_cmpeq_epi32(k, _mm_set1_epi32(kIntervals)));  // the last interval
+    const __m128d t = _mm_sub_pd(position, _mm_cvtepi32_pd(k));
+    const Node& from0 = of_square_[_mm_cvtsi128_si32(k)];
+    const Node& from1 = of_square_[_mm_cvtsi128_si32(_mm_srli_si128(k, 4))];
+    const Node& to0 = (&from0)[1];
+    const Node& to1 = (&from1)[1];
+    const __m128d t2 = _mm_mul_pd(t, t);
+    const __m128d t3 = _mm_mul_pd(t2, t);
+    const __m128d two = _mm_set1_pd(2.0);
+    const __m128d three = _mm_set1_pd(3.0);
+    const __m128d h00 =
+        _mm_add_pd(_mm_sub_pd(_mm_mul_pd(two, t3), _mm_mul_pd(three, t2)), _mm_set1_pd(1.0));
+    const __m128d h10 = _mm_add_pd(_mm_sub_pd(t3, _mm_mul_pd(two, t2)), t);
+    const __m128d h01 = _mm_add_pd(_mm_mul_pd(_mm_set1_pd(-2.0), t3), _mm_mul_pd(three, t2));
+    const __m128d h11 = _mm_sub_pd(t3, t2);
+    __m128d g = _mm_add_pd(_mm_mul_pd(h00, _mm_set_pd(from1.value, from0.value)),
+                           _mm_mul_pd(h10, _mm_set_pd(from1.slope, from0.slope)));
+    g = _mm_add_pd(g, _mm_mul_pd(h01, _mm_set_pd(to1.value, to0.value)));
+    return _mm_add_pd(g, _mm_mul_pd(h11, _mm_set_pd(to1.slope, to0.slope)));
+  }
+#endif
 
  private:
   static constexpr int kIntervals = 2048;
   static constexpr double kRange = 6.0;
   static constexpr double kStep = 2.0 * kRange / kIntervals;
-  std::array<double, kIntervals + 1> value_{};
-  std::array<double, kIntervals + 1> slope_{};
+  static constexpr double kFirstSquare = 0.625 * 0.625;  // x = -6
+  static constexpr double kSquareStep = (1.375 * 1.375 - kFirstSquare) / kIntervals;
+  struct Node {
+    double value;
+    double slope;  // dG/dk, per interval
+  };
+  using Nodes = std::array<Node, kIntervals + 1>;
+
+  // Branch-free: outside the table the position is clamped to its ends, whose entries are
+  // exactly 1 and 0.
+  static double interpolate(const Nodes& nodes, double unclamped_position) {
+    const double position =
+        clamp_branchless(unclamped_position, 0.0, static_cast<double>(kIntervals));
+    const int k = std::min(static_cast<int>(position), kIntervals - 1);
+    const double t = position - k;
+    const double t2 = t * t;
+    const double t3 = t2 * t;
+    return (2 * t3 - 3 * t2 + 1) * nodes[k].value + (t3 - 2 * t2 + t) * nodes[k].slope +
+           (-2 * t3 + 3 * t2) * nodes[k + 1].value + (t3 - t2) * nodes[k + 1].slope;
+  }
+
+  Nodes of_distance_{};
+  Nodes of_square_{};
 };
 
 // sigma eps A (T_from^4 - T_to^4): the heat radiated from `from` to `to`   (paper, Q^rad)

@@ -1,7 +1,8 @@
 #include "thermal/radiation_list.hpp"
 
 #include <algorithm>
-#include <array>
+#include <tuple>
+#include <utility>
 
 namespace powderdem::thermal {
 
@@ -23,33 +24,105 @@ void RadiationList::build(const neighbor::PairQuery& query, double reach_m,
 
 void RadiationList::index(std::int64_t sphere_count) {
   const auto n = static_cast<std::size_t>(sphere_count);
-  row_first = neighbor::incidence_offsets(sphere_count, pairs);
-  // Each slot as (partner, shift, pair k, side), sorted within its row by partner and shift.
-  struct Entry {
-    std::int32_t partner;
-    std::array<double, 3> shift;
-    std::int32_t pair;
-    bool side_a;
+  const std::size_t m = pairs.size();
+  // The cell search lists a pair from whichever sphere's cell it reached it: turned to a < b, the
+  // pair's flow is the same whatever the build found.
+  for (std::size_t k = 0; k < m; ++k) {
+    if (pairs.a[k] > pairs.b[k]) {
+      std::swap(pairs.a[k], pairs.b[k]);
+      pairs.shift_m[k] = -pairs.shift_m[k];
+    }
+  }
+  auto offsets = [&](const std::vector<std::int32_t>& sphere) {
+    std::vector<std::int32_t> first(n + 1, 0);
+    for (std::size_t k = 0; k < m; ++k) ++first[sphere[k] + 1];
+    for (std::size_t s = 0; s < n; ++s) first[s + 1] += first[s];
+    return first;
   };
-  std::vector<Entry> entries(slot_count());
-  std::vector<std::int32_t> next(row_first.begin(), row_first.end() - 1);
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  first_as_lower = offsets(pairs.a);
+  std::vector<std::int32_t> order(m);
+  std::vector<std::int32_t> next(first_as_lower.begin(), first_as_lower.end() - 1);
+  for (std::size_t k = 0; k < m; ++k) order[next[pairs.a[k]]++] = static_cast<std::int32_t>(k);
+  auto key = [&](std::int32_t k) {
     const Vector3& s = pairs.shift_m[k];
-    const auto pair = static_cast<std::int32_t>(k);
-    entries[next[pairs.a[k]]++] = {pairs.b[k], {s.x(), s.y(), s.z()}, pair, true};
-    entries[next[pairs.b[k]]++] = {pairs.a[k], {-s.x(), -s.y(), -s.z()}, pair, false};
-  }
+    return std::make_tuple(pairs.b[k], s.x(), s.y(), s.z());
+  };
   for (std::size_t s = 0; s < n; ++s) {
-    std::sort(entries.begin() + row_first[s], entries.begin() + row_first[s + 1],
-              [](const Entry& x, const Entry& y) {
-                return x.partner != y.partner ? x.partner < y.partner : x.shift < y.shift;
-              });
+    std::sort(order.begin() + first_as_lower[s], order.begin() + first_as_lower[s + 1],
+              [&](std::int32_t x, std::int32_t y) { return key(x) < key(y); });
   }
-  slot_of_a.resize(pairs.size());
-  slot_of_b.resize(pairs.size());
-  for (std::size_t slot = 0; slot < entries.size(); ++slot) {
-    (entries[slot].side_a ? slot_of_a : slot_of_b)[entries[slot].pair] =
-        static_cast<std::int32_t>(slot);
+  neighbor::SpherePairs sorted;
+  sorted.resize(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    sorted.a[k] = pairs.a[order[k]];
+    sorted.b[k] = pairs.b[order[k]];
+    sorted.shift_m[k] = pairs.shift_m[order[k]];
+  }
+  pairs = std::move(sorted);
+  // Walking the pairs in order fills each sphere's higher-index run by ascending partner.
+  first_as_higher = offsets(pairs.b);
+  as_higher_pair.resize(m);
+  next.assign(first_as_higher.begin(), first_as_higher.end() - 1);
+  for (std::size_t k = 0; k < m; ++k)
+    as_higher_pair[next[pairs.b[k]]++] = static_cast<std::int32_t>(k);
+}
+
+void radiation_pair_heat(const RadiationList& list, const RadiationInputs& in, std::int64_t begin,
+                         std::int64_t end, double* __restrict heat_into_lower_w) {
+  // Plain pointers, so that the stores cannot be taken to alias the inputs and reload them.
+  const std::int32_t* __restrict lower = list.pairs.a.data();
+  const std::int32_t* __restrict higher = list.pairs.b.data();
+  const Vector3* __restrict shift = list.pairs.shift_m.data();
+  const double* __restrict position = in.sphere_position_m.data();
+  const double* __restrict fourth = in.sphere_fourth_power_k4.data();
+  const double* __restrict coefficient = in.pair_coefficient_w_per_k4.data();
+  const ShieldingTable& shielding = in.shielding;
+  const double inverse_d50_sq = 1.0 / (in.reference_diameter_m * in.reference_diameter_m);
+  const double cutoff_sq = in.cutoff_m * in.cutoff_m;
+  std::int64_t k = begin;
+#if defined(__SSE2__)
+  // Two pairs at a time, each lane the scalar loop's operations in its order (the same bits):
+  // the pass is bound by the latency of each pair's chain, and half the instructions let the
+  // processor keep twice as many pairs in flight.
+  const __m128d inverse = _mm_set1_pd(inverse_d50_sq);
+  const __m128d limit = _mm_set1_pd(cutoff_sq);
+  for (; k + 1 < end; k += 2) {
+    const double* a0 = position + 3 * lower[k];
+    const double* a1 = position + 3 * lower[k + 1];
+    const double* b0 = position + 3 * higher[k];
+    const double* b1 = position + 3 * higher[k + 1];
+    const double* s0 = shift[k].data();
+    const double* s1 = shift[k + 1].data();
+    auto component = [&](int axis) {
+      return _mm_sub_pd(_mm_add_pd(_mm_set_pd(b1[axis], b0[axis]), _mm_set_pd(s1[axis], s0[axis])),
+                        _mm_set_pd(a1[axis], a0[axis]));
+    };
+    const __m128d x = component(0);
+    const __m128d y = component(1);
+    const __m128d z = component(2);
+    const __m128d distance_sq =
+        _mm_add_pd(_mm_add_pd(_mm_mul_pd(x, x), _mm_mul_pd(y, y)), _mm_mul_pd(z, z));
+    const __m128d difference = _mm_sub_pd(_mm_set_pd(fourth[higher[k + 1]], fourth[higher[k]]),
+                                          _mm_set_pd(fourth[lower[k + 1]], fourth[lower[k]]));
+    const __m128d into_lower =
+        _mm_mul_pd(_mm_mul_pd(_mm_loadu_pd(coefficient + k),
+                              shielding.of_squared_distances(distance_sq, inverse)),
+                   difference);
+    _mm_storeu_pd(heat_into_lower_w + k, _mm_and_pd(_mm_cmplt_pd(distance_sq, limit), into_lower));
+  }
+#endif
+  for (; k < end; ++k) {
+    const double* pa = position + 3 * lower[k];
+    const double* pb = position + 3 * higher[k];
+    const Vector3 separation =
+        Eigen::Map<const Vector3>(pb) + shift[k] - Eigen::Map<const Vector3>(pa);
+    const double distance_sq = separation.squaredNorm();
+    // Every pair is evaluated and pairs past the cut-off masked: which pairs those are is
+    // unpredictable, and a branch on it cost more than the arithmetic it would skip.
+    const double into_lower = coefficient[k] *
+                              shielding.of_squared_distance(distance_sq, inverse_d50_sq) *
+                              (fourth[higher[k]] - fourth[lower[k]]);
+    heat_into_lower_w[k] = value_where_below(into_lower, distance_sq, cutoff_sq);
   }
 }
 

@@ -1,9 +1,9 @@
 #pragma once
 // The pairs of spheres (of different bodies) whose centres lie within the radiation cut-off plus
-// a skin, as a half list with its incidence rows. Pair k's heat flow into a goes to slot_of_a[k],
-// into b to slot_of_b[k]; a sphere's slots are ordered by its partner's index, not by the list's
-// order, so the sum of a sphere's flows does not depend on when the list was built (a pair beyond
-// the cut-off contributes an exact zero): restarts and rebuilds leave the bits alone.
+// a skin, as a half list: each pair once, with a < b, sorted by (a, b, shift). A pair's heat flow
+// is computed from its lower index's side, and a sphere sums its flows in ascending order of
+// its partners: neither depends on how or when the list was built (a pair beyond the cut-off
+// contributes an exact zero), so restarts and rebuilds leave the bits alone.
 
 #include <cstdint>
 #include <vector>
@@ -12,23 +12,54 @@
 
 #include "neighbor/cell_list.hpp"
 #include "neighbor/sphere_pairs.hpp"
+#include "thermal/heat_kernels.hpp"
 
 namespace powderdem::thermal {
 
 struct RadiationList {
   neighbor::SpherePairs pairs;
-  std::vector<std::int32_t> row_first;  // sphere s owns slots row_first[s] .. row_first[s + 1]
-  std::vector<std::int32_t> slot_of_a;
-  std::vector<std::int32_t> slot_of_b;
+  // Sphere s is the lower index of pairs first_as_lower[s] .. first_as_lower[s + 1], and the
+  // higher index of pairs as_higher_pair[first_as_higher[s] .. first_as_higher[s + 1]]; both
+  // runs ascend by partner.
+  std::vector<std::int32_t> first_as_lower;
+  std::vector<std::int32_t> first_as_higher;
+  std::vector<std::int32_t> as_higher_pair;
   Eigen::Matrix3Xd reference_position_m;  // the sphere positions it was built from
   std::int64_t updates_since_build = 0;
 
   // Lists the pairs of `query` whose centres are closer than reach_m; query.margin_m must let the
   // cell list reach that far for every pair.
   void build(const neighbor::PairQuery& query, double reach_m, neighbor::CellList& cells);
-  // The rows from `pairs` (after a build, or pairs restored from a checkpoint).
+  // Puts `pairs` (after a build, or pairs restored from a checkpoint) in the list's order, and
+  // indexes each sphere's runs.
   void index(std::int64_t sphere_count);
-  std::size_t slot_count() const { return 2 * pairs.size(); }
+  std::size_t size() const { return pairs.size(); }
+
+  // Sphere s's share of `heat_into_lower_w` (per pair, the heat into its lower index, W): added
+  // to `sum` partner by partner, in ascending order.
+  double add_sphere_heat(std::int32_t s, const double* heat_into_lower_w, double sum) const {
+    for (std::int32_t j = first_as_higher[s]; j < first_as_higher[s + 1]; ++j)
+      sum -= heat_into_lower_w[as_higher_pair[j]];
+    for (std::int32_t k = first_as_lower[s]; k < first_as_lower[s + 1]; ++k)
+      sum += heat_into_lower_w[k];
+    return sum;
+  }
 };
+
+// What the radiation pass reads besides the list.
+struct RadiationInputs {
+  const Eigen::Matrix3Xd& sphere_position_m;
+  const Eigen::VectorXd& sphere_fourth_power_k4;     // T_i^4 of the sphere's body
+  const Eigen::VectorXd& pair_coefficient_w_per_k4;  // sigma eps_uv (A_u + A_v)/2, per pair
+  const ShieldingTable& shielding;
+  double reference_diameter_m;  // D50
+  double cutoff_m;              // pairs at or beyond it exchange nothing
+};
+
+// sigma eps A_uv (T_j^4 - T_i^4), A_uv = (A_u + A_v)/2 G(|r_u - r_v|)      (paper, Q^rad_ij)
+// for pairs [begin, end): the heat into each pair's lower index, W, written at the pair's index
+// (the higher index receives its negative).
+void radiation_pair_heat(const RadiationList& list, const RadiationInputs& in, std::int64_t begin,
+                         std::int64_t end, double* heat_into_lower_w);
 
 }  // namespace powderdem::thermal

@@ -68,13 +68,14 @@ struct ThermalState {
   // (every listed pair and the substrate at G = 1), for the stability scan.
   Eigen::VectorXd radiation_pair_coefficient_w_per_k4;
   Eigen::VectorXd body_radiation_bound_w_per_k4;
-  // Of the last update: per contact-pair incidence slot, per wall contact, per radiation slot
-  // (heat into the sphere, W), and per body Q_i and the sum of its conductances (W/K).
+  // Of the last update: per contact-pair incidence slot and per wall contact (heat into the
+  // sphere, W), per radiation pair (heat into its lower index, W), and per body Q_i and the sum
+  // of its conductances (W/K).
   Eigen::VectorXd pair_slot_heat_w;
   Eigen::VectorXd wall_contact_heat_w;
-  Eigen::VectorXd radiation_slot_heat_w;
+  Eigen::VectorXd radiation_pair_heat_w;
   Eigen::VectorXd pair_slot_conductance_w_per_k;
-  Eigen::VectorXd body_fourth_power_k4;  // T_i^4, once per update
+  Eigen::VectorXd sphere_fourth_power_k4;  // T_i^4 of each sphere's body, once per update
   Eigen::VectorXd body_heat_w;
   Eigen::VectorXd body_substrate_radiation_w;
   Eigen::VectorXd body_convection_w;

@@ -6,8 +6,11 @@
 // Spheres are "held" by giving them a huge density and a correspondingly tiny heat capacity:
 // their heat capacity m c stays that of PA12 while contact forces cannot move them.
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -20,6 +23,7 @@
 #include "powderdem_test/scene_builder.hpp"
 #include "powderdem_test/state_compare.hpp"
 #include "thermal/heat_kernels.hpp"
+#include "thermal/radiation_list.hpp"
 
 namespace powderdem {
 namespace {
@@ -504,15 +508,104 @@ TEST(Shielding, TheTableFollowsThePapersErrorFunction) {
   const thermal::ShieldingTable table;
   const double d50 = 29.6e-6;
   double worst = 0.0;
+  double worst_of_square = 0.0;
   for (int k = 0; k <= 200'000; ++k) {
     const double d = d50 * (0.5 + 1.0 * k / 200'000);
     const double exact = 0.5 * (1.0 - std::erf(16.0 * (d - d50) / d50));
     worst = std::max(worst, std::abs(table(d, d50) - exact));
+    worst_of_square = std::max(
+        worst_of_square, std::abs(table.of_squared_distance(d * d, 1.0 / (d50 * d50)) - exact));
   }
   EXPECT_LT(worst, 1e-10);
+  EXPECT_LT(worst_of_square, 1e-10);
+  const double reach = d50 * thermal::kShieldingReachDiameters;
+  // Rounding in d^2/D50^2 may leave the reach a hair inside the table's end.
+  EXPECT_LT(table.of_squared_distance(reach * reach, 1.0 / (d50 * d50)), 1e-20);
+  EXPECT_EQ(table.of_squared_distance(1.001 * reach * reach, 1.0 / (d50 * d50)), 0.0);
+  EXPECT_EQ(table.of_squared_distance(0.25 * d50 * d50, 1.0 / (d50 * d50)), 1.0);
   EXPECT_EQ(table(d50 * thermal::kShieldingReachDiameters, d50), 0.0);
   EXPECT_EQ(0.5 * (1.0 - std::erf(6.0)), 0.0);  // the reach is where the formula itself is 0
   EXPECT_EQ(table(0.5 * d50, d50), 1.0);
+}
+
+// A cell search may list a pair from either sphere's side and in any order; the indexed list is
+// the same, so a pair's flow and every sphere's sum are too.
+TEST(RadiationList, ItsOrderDoesNotDependOnHowTheSearchFoundThePairs) {
+  const Vector3 image(0.0, 1e-4, 0.0);
+  thermal::RadiationList found;
+  found.pairs.add(3, 1, Vector3::Zero());
+  found.pairs.add(0, 2, image);
+  found.pairs.add(2, 1, Vector3::Zero());
+  found.pairs.add(0, 2, Vector3::Zero());
+  found.pairs.add(3, 0, -image);
+  thermal::RadiationList other;
+  other.pairs.add(0, 3, image);
+  other.pairs.add(1, 2, Vector3::Zero());
+  other.pairs.add(2, 0, -image);
+  other.pairs.add(1, 3, Vector3::Zero());
+  other.pairs.add(2, 0, Vector3::Zero());
+  found.index(4);
+  other.index(4);
+  EXPECT_EQ(found.pairs.a, (std::vector<std::int32_t>{0, 0, 0, 1, 1}));
+  EXPECT_EQ(found.pairs.b, (std::vector<std::int32_t>{2, 2, 3, 2, 3}));
+  EXPECT_EQ(found.pairs.a, other.pairs.a);
+  EXPECT_EQ(found.pairs.b, other.pairs.b);
+  EXPECT_EQ(found.pairs.shift_m, other.pairs.shift_m);
+  EXPECT_EQ(found.pairs.shift_m[1], image);  // (0, 2) without the image first
+  EXPECT_EQ(found.as_higher_pair, other.as_higher_pair);
+  // Heat into each pair's lower index; a sphere takes +q as the lower index, -q as the higher.
+  const std::vector<double> into_lower{1.0, 2.0, 4.0, 8.0, 16.0};
+  const std::vector<double> expected{1.0 + 2.0 + 4.0, 8.0 + 16.0, -1.0 - 2.0 - 8.0, -4.0 - 16.0};
+  for (std::int32_t s = 0; s < 4; ++s)
+    EXPECT_EQ(found.add_sphere_heat(s, into_lower.data(), 0.0), expected[s]) << "sphere " << s;
+}
+
+// The pass takes pairs two at a time where it can and one at a time at the end of a range: a
+// pair's flow has the same bits either way, and follows sigma eps A G(d) (T_b^4 - T_a^4).
+TEST(RadiationPass, APairsFlowIsTheSameTakenAloneOrTwoAtATime) {
+  const double d50 = 2.0 * kRadius;
+  const int spheres = 40;
+  Eigen::Matrix3Xd position(3, spheres);
+  Eigen::VectorXd fourth(spheres);
+  std::uint64_t state = 12345;
+  auto uniform = [&state] {  // a fixed LCG: the same points on every platform
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (int s = 0; s < spheres; ++s) {
+    position.col(s) = Vector3(uniform(), uniform(), uniform()) * 2.0 * d50;
+    const double t = 380.0 + 40.0 * uniform();
+    fourth[s] = (t * t) * (t * t);
+  }
+  thermal::RadiationList list;
+  for (int a = 0; a < spheres; ++a) {
+    for (int b = a + 1; b < spheres; ++b) list.pairs.add(a, b, Vector3(0.0, 1e-7 * (a % 3), 0.0));
+  }
+  list.index(spheres);
+  const auto pairs = static_cast<Eigen::Index>(list.size());
+  Eigen::VectorXd coefficient(pairs);
+  for (Eigen::Index k = 0; k < pairs; ++k) coefficient[k] = kSigma * 0.9 * (1.0 + uniform()) * 1e-9;
+  const thermal::ShieldingTable shielding;
+  const double cutoff = 1.3 * d50;
+  const thermal::RadiationInputs in{position, fourth, coefficient, shielding, d50, cutoff};
+  std::vector<double> together(list.size()), alone(list.size());
+  thermal::radiation_pair_heat(list, in, 0, pairs, together.data());
+  for (Eigen::Index k = 0; k < pairs; ++k)
+    thermal::radiation_pair_heat(list, in, k, k + 1, alone.data());
+  int inside = 0;
+  for (Eigen::Index k = 0; k < pairs; ++k) {
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(together[k]), std::bit_cast<std::uint64_t>(alone[k]))
+        << "pair " << k;
+    const int a = list.pairs.a[k];
+    const int b = list.pairs.b[k];
+    const double d = (position.col(b) + list.pairs.shift_m[k] - position.col(a)).norm();
+    const double g = 0.5 * (1.0 - std::erf(16.0 * (d - d50) / d50));
+    const double expected = d < cutoff ? coefficient[k] * g * (fourth[b] - fourth[a]) : 0.0;
+    EXPECT_NEAR(together[k], expected, 1e-9 * std::abs(coefficient[k] * (fourth[b] - fourth[a])))
+        << "pair " << k << " at " << d / d50 << " D50";
+    if (d < cutoff && g > 1e-3) ++inside;
+  }
+  EXPECT_GT(inside, 20);  // the points do cover the shielding's range
 }
 
 TEST(HeatBits, HeatCannotBeSwitchedAtARestart) {
