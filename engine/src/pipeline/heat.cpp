@@ -101,8 +101,14 @@ void Simulation::Impl::update_heat_through(std::int64_t through) {
 // The stage runs before the clock advances: it brings the temperatures to the end of this step.
 void Simulation::Impl::update_heat() { update_heat_through(step + 1); }
 
-// Pairs beyond the cut-off, or beyond where G is exactly 0, exchange nothing: the list reaches
-// the nearer of the two, plus the skin.
+// Pairs beyond the cut-off, or beyond where G is exactly 0, exchange nothing.
+double Simulation::Impl::radiation_cutoff_m() const {
+  const HeatTransfer& rule = heat->settings;
+  return std::min(rule.radiation_cutoff_diameters, thermal::kShieldingReachDiameters) *
+         rule.reference_diameter_m;
+}
+
+// The radiation list reaches the cut-off plus the skin.
 double Simulation::Impl::radiation_reach_m() const {
   const HeatTransfer& rule = heat->settings;
   return (std::min(rule.radiation_cutoff_diameters, thermal::kShieldingReachDiameters) +
@@ -112,6 +118,7 @@ double Simulation::Impl::radiation_reach_m() const {
 
 void Simulation::Impl::list_radiation_pairs() {
   thermal::ThermalState& h = *heat;
+  h.active_selected = false;
   const double reach = radiation_reach_m();
   const double smallest_radius = spheres.size() > 0 ? spheres.radius_m.minCoeff() : 0.0;
   const neighbor::PairQuery query{spheres.position_m, spheres.radius_m, spheres.owner, box,
@@ -119,6 +126,32 @@ void Simulation::Impl::list_radiation_pairs() {
   h.radiation.build(query, reach, h.radiation_cells);
   h.radiation_listed = true;
   derive_radiation_coefficients();
+}
+
+bool Simulation::Impl::active_radiation_due() const {
+  const thermal::ThermalState& h = *heat;
+  if (!h.active_selected) return true;
+  const double half_skin = 0.5 * thermal::kActiveSkinDiameters * h.settings.reference_diameter_m;
+  const Eigen::Index n = spheres.size();
+  return parallel_find_first(team, n, [&](std::int64_t s) {
+           return (spheres.position_m.col(s) - h.active_radiation.reference_position_m.col(s))
+                      .squaredNorm() >= half_skin * half_skin;
+         }) < n;
+}
+
+void Simulation::Impl::select_active_radiation() {
+  thermal::ThermalState& h = *heat;
+  h.active_radiation.select(
+      h.radiation, spheres.position_m,
+      radiation_cutoff_m() + thermal::kActiveSkinDiameters * h.settings.reference_diameter_m,
+      h.active_source_pair);
+  const auto count = static_cast<Eigen::Index>(h.active_source_pair.size());
+  h.active_coefficient_w_per_k4.resize(count);
+  for (Eigen::Index k = 0; k < count; ++k) {
+    h.active_coefficient_w_per_k4[k] =
+        h.radiation_pair_coefficient_w_per_k4[h.active_source_pair[k]];
+  }
+  h.active_selected = true;
 }
 
 // sigma eps_uv (A_u + A_v)/2 per pair, A_u = (A_i/R_i^2) r_u^2; and each body's bound
@@ -180,17 +213,13 @@ void Simulation::Impl::evaluate_heat_flows() {
   const thermal::HeatTables& tables = h.tables;
   const auto pair_count = static_cast<std::int64_t>(pairs.size());
   const auto wall_count = static_cast<std::int64_t>(wall_candidates.size());
-  const auto radiation_count = static_cast<std::int64_t>(h.radiation.pairs.size());
+  const auto radiation_count = static_cast<std::int64_t>(h.active_radiation.size());
   const bool conduction = h.settings.conduction;
   const bool radiation = h.settings.radiation;
   const double d50 = h.settings.reference_diameter_m;
   const thermal::RadiationInputs radiation_inputs{
-      spheres.position_m,
-      h.sphere_fourth_power_k4,
-      h.radiation_pair_coefficient_w_per_k4,
-      h.shielding,
-      d50,
-      std::min(h.settings.radiation_cutoff_diameters, thermal::kShieldingReachDiameters) * d50};
+      spheres.position_m, h.sphere_fourth_power_k4, h.active_coefficient_w_per_k4,
+      h.shielding,        d50,                      radiation_cutoff_m()};
   // Every slot is written below, zeros for contacts and pairs that exchange nothing: clearing
   // the arrays first would cost a pass over memory as large as the lists.
   if (conduction) {
@@ -252,7 +281,7 @@ void Simulation::Impl::evaluate_heat_flows() {
     }
     if (radiation) {
       const IndexRange range = chunk_range(radiation_count, chunk, chunks);
-      thermal::radiation_pair_heat(h.radiation, radiation_inputs, range.begin, range.end,
+      thermal::radiation_pair_heat(h.active_radiation, radiation_inputs, range.begin, range.end,
                                    h.radiation_pair_heat_w.data());
     }
   });
@@ -283,7 +312,7 @@ void Simulation::Impl::sum_body_heat(std::int64_t i) {
       }
     }
     if (h.settings.radiation) {
-      flow_w = h.radiation.add_sphere_heat(s, h.radiation_pair_heat_w.data(), flow_w);
+      flow_w = h.active_radiation.add_sphere_heat(s, h.radiation_pair_heat_w.data(), flow_w);
       if (h.substrate_wall >= 0) {
         const Wall& substrate = walls[h.substrate_wall];
         // z_u: the height of the sphere's centre above the substrate.
@@ -325,6 +354,7 @@ void Simulation::Impl::heat_update(double step_s) {
   if (h.settings.radiation) {
     if (radiation_list_due()) list_radiation_pairs();
     ++h.radiation.updates_since_build;
+    if (active_radiation_due()) select_active_radiation();
   }
   h.body_heat_w.resize(n);
   h.body_substrate_radiation_w.resize(n);

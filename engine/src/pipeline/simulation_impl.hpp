@@ -199,6 +199,9 @@ struct Simulation::Impl {
   double radiation_reach_m() const;
   void list_radiation_pairs();
   void derive_radiation_coefficients();
+  double radiation_cutoff_m() const;
+  bool active_radiation_due() const;
+  void select_active_radiation();
   void evaluate_heat_flows();
   void sum_body_heat(std::int64_t i);
   void book_heat(double step_s);

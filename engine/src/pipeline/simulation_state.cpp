@@ -322,6 +322,7 @@ void Simulation::Impl::restore(const StateArchive& archive) {
   if (heat && heat->radiation_listed) {
     heat->radiation.index(spheres.size());
     derive_radiation_coefficients();
+    heat->active_selected = false;
   }
   if (!archived_phases) begin_phases();
 }

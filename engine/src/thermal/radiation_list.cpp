@@ -22,6 +22,24 @@ void RadiationList::build(const neighbor::PairQuery& query, double reach_m,
   index(query.position_m.cols());
 }
 
+void RadiationList::select(const RadiationList& from, const Eigen::Matrix3Xd& position_m,
+                           double reach_m, std::vector<std::int32_t>& source_pair) {
+  pairs.clear();
+  source_pair.clear();
+  const double reach_sq = reach_m * reach_m;
+  for (std::size_t k = 0; k < from.size(); ++k) {
+    const Vector3 separation = position_m.col(from.pairs.b[k]) + from.pairs.shift_m[k] -
+                               position_m.col(from.pairs.a[k]);
+    if (separation.squaredNorm() < reach_sq) {
+      pairs.add(from.pairs.a[k], from.pairs.b[k], from.pairs.shift_m[k]);
+      source_pair.push_back(static_cast<std::int32_t>(k));
+    }
+  }
+  reference_position_m = position_m;
+  updates_since_build = 0;
+  index(position_m.cols());  // keeps the order: `from` is already in it
+}
+
 void RadiationList::index(std::int64_t sphere_count) {
   const auto n = static_cast<std::size_t>(sphere_count);
   const std::size_t m = pairs.size();

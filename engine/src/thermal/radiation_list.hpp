@@ -33,6 +33,10 @@ struct RadiationList {
   // Puts `pairs` (after a build, or pairs restored from a checkpoint) in the list's order, and
   // indexes each sphere's runs.
   void index(std::int64_t sphere_count);
+  // The pairs of `from` whose centres are now closer than reach_m, in its order, indexed, with
+  // position_m as the reference; source_pair[k] is pair k's index in `from`.
+  void select(const RadiationList& from, const Eigen::Matrix3Xd& position_m, double reach_m,
+              std::vector<std::int32_t>& source_pair);
   std::size_t size() const { return pairs.size(); }
 
   // Sphere s's share of `heat_into_lower_w` (per pair, the heat into its lower index, W): added

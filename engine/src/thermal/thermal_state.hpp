@@ -55,6 +55,10 @@ struct FrozenState {
   Eigen::VectorXd freeze_temperature_k;  // body temperatures when mechanics froze
 };
 
+// The skin of the active radiation pairs, in D50: small, since a selection is a cheap pass over
+// the radiation list rather than a cell search.
+inline constexpr double kActiveSkinDiameters = 0.05;
+
 struct ThermalState {
   HeatTransfer settings;
   HeatTables tables;
@@ -63,6 +67,14 @@ struct ThermalState {
   neighbor::CellList radiation_cells;
   RadiationList radiation;
   bool radiation_listed = false;  // the list matches the current sphere order
+  // The pairs of `radiation` within the cut-off plus kActiveSkinDiameters when last selected,
+  // the only ones the pass visits: the others cannot come within the cut-off before a sphere has
+  // moved half that skin. Which pairs these are changes no result (pairs beyond the cut-off
+  // contribute exact zeros), so it is selected afresh after a restart rather than saved.
+  RadiationList active_radiation;
+  std::vector<std::int32_t> active_source_pair;  // each active pair's index in `radiation`
+  Eigen::VectorXd active_coefficient_w_per_k4;
+  bool active_selected = false;
   // Derived from the list and the spheres whenever it is built or restored: per pair
   // sigma eps_uv A_uv / G, and per body an upper bound of its radiative conductance over T^3
   // (every listed pair and the substrate at G = 1), for the stability scan.
