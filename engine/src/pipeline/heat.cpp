@@ -217,9 +217,12 @@ void Simulation::Impl::evaluate_heat_flows() {
   const bool conduction = h.settings.conduction;
   const bool radiation = h.settings.radiation;
   const double d50 = h.settings.reference_diameter_m;
-  const thermal::RadiationInputs radiation_inputs{
-      spheres.position_m, h.sphere_fourth_power_k4, h.active_coefficient_w_per_k4,
-      h.shielding,        d50,                      radiation_cutoff_m()};
+  const thermal::RadiationInputs radiation_inputs{spheres.position_m,
+                                                  h.sphere_fourth_power_k4,
+                                                  h.active_coefficient_w_per_k4,
+                                                  h.shielding,
+                                                  d50,
+                                                  radiation_cutoff_m()};
   // Every slot is written below, zeros for contacts and pairs that exchange nothing: clearing
   // the arrays first would cost a pass over memory as large as the lists.
   if (conduction) {

@@ -28,8 +28,8 @@ void RadiationList::select(const RadiationList& from, const Eigen::Matrix3Xd& po
   source_pair.clear();
   const double reach_sq = reach_m * reach_m;
   for (std::size_t k = 0; k < from.size(); ++k) {
-    const Vector3 separation = position_m.col(from.pairs.b[k]) + from.pairs.shift_m[k] -
-                               position_m.col(from.pairs.a[k]);
+    const Vector3 separation =
+        position_m.col(from.pairs.b[k]) + from.pairs.shift_m[k] - position_m.col(from.pairs.a[k]);
     if (separation.squaredNorm() < reach_sq) {
       pairs.add(from.pairs.a[k], from.pairs.b[k], from.pairs.shift_m[k]);
       source_pair.push_back(static_cast<std::int32_t>(k));
