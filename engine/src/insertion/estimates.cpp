@@ -140,9 +140,9 @@ double estimated_memory_bytes(const SceneSize& size) {
   // The cell starts and the per-thread counts of the binning, for up to 16 threads.
   constexpr double kNeighbourCellBytes = 4.0 * (1.0 + 16.0);
   // Radiation pairs, 16 a sphere at 80 bytes: a dense bed has 7.8 a sphere, each 44 bytes in the
-  // list (indices, shift, coefficient) and, for the seven in ten that are active, 64 more (its
-  // copy, flow and run entries), besides the sorting scratch of a build and the cell list. Per
-  // contact pair two slot flows and two conductances; per body six doubles.
+  // list (indices, shift, coefficient) and, for the seven in ten that are active, 56 more (its
+  // copy, source, flow and run entry), besides the sorting scratch of a build and the cell list.
+  // Per contact pair two slot flows and two conductances; per body six doubles.
   constexpr double kRadiationPairsPerSphere = 16.0;
   constexpr double kRadiationPairBytes = 80.0;
   const double pairs = size.spheres * size.pairs_per_sphere;

@@ -111,9 +111,17 @@ double Simulation::Impl::radiation_cutoff_m() const {
 // The radiation list reaches the cut-off plus the skin.
 double Simulation::Impl::radiation_reach_m() const {
   const HeatTransfer& rule = heat->settings;
-  return (std::min(rule.radiation_cutoff_diameters, thermal::kShieldingReachDiameters) +
-          rule.radiation_skin_diameters) *
-         rule.reference_diameter_m;
+  return radiation_cutoff_m() + rule.radiation_skin_diameters * rule.reference_diameter_m;
+}
+
+// Whether a sphere has moved `distance_m` or more from `reference_m`.
+bool Simulation::Impl::a_sphere_moved(const Eigen::Matrix3Xd& reference_m,
+                                      double distance_m) const {
+  const Eigen::Index n = spheres.size();
+  return parallel_find_first(team, n, [&](std::int64_t s) {
+           return (spheres.position_m.col(s) - reference_m.col(s)).squaredNorm() >=
+                  distance_m * distance_m;
+         }) < n;
 }
 
 void Simulation::Impl::list_radiation_pairs() {
@@ -130,13 +138,9 @@ void Simulation::Impl::list_radiation_pairs() {
 
 bool Simulation::Impl::active_radiation_due() const {
   const thermal::ThermalState& h = *heat;
-  if (!h.active_selected) return true;
-  const double half_skin = 0.5 * thermal::kActiveSkinDiameters * h.settings.reference_diameter_m;
-  const Eigen::Index n = spheres.size();
-  return parallel_find_first(team, n, [&](std::int64_t s) {
-           return (spheres.position_m.col(s) - h.active_radiation.reference_position_m.col(s))
-                      .squaredNorm() >= half_skin * half_skin;
-         }) < n;
+  return !h.active_selected ||
+         a_sphere_moved(h.active_radiation.reference_position_m,
+                        0.5 * thermal::kActiveSkinDiameters * h.settings.reference_diameter_m);
 }
 
 void Simulation::Impl::select_active_radiation() {
@@ -196,14 +200,9 @@ bool Simulation::Impl::radiation_list_due() const {
   if (!h.radiation_listed) return true;
   const std::int64_t interval = h.settings.radiation_list_interval;
   if (interval > 0) return h.radiation.updates_since_build >= interval;
-  const double half_skin =
-      0.5 * h.settings.radiation_skin_diameters * h.settings.reference_diameter_m;
-  const Eigen::Index n = spheres.size();
-  const std::int64_t moved = parallel_find_first(team, n, [&](std::int64_t s) {
-    return (spheres.position_m.col(s) - h.radiation.reference_position_m.col(s)).squaredNorm() >=
-           half_skin * half_skin;
-  });
-  return moved < n;
+  return a_sphere_moved(
+      h.radiation.reference_position_m,
+      0.5 * h.settings.radiation_skin_diameters * h.settings.reference_diameter_m);
 }
 
 // Every contact's and radiation pair's heat flow (one writer per slot or pair), in one parallel

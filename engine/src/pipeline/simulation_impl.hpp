@@ -200,6 +200,7 @@ struct Simulation::Impl {
   void list_radiation_pairs();
   void derive_radiation_coefficients();
   double radiation_cutoff_m() const;
+  bool a_sphere_moved(const Eigen::Matrix3Xd& reference_m, double distance_m) const;
   bool active_radiation_due() const;
   void select_active_radiation();
   void evaluate_heat_flows();

@@ -320,7 +320,7 @@ void Simulation::Impl::restore(const StateArchive& archive) {
   gather();
   lists_rebuilt();
   if (heat && heat->radiation_listed) {
-    heat->radiation.index(spheres.size());
+    heat->radiation.order();
     derive_radiation_coefficients();
     heat->active_selected = false;
   }

@@ -6,81 +6,98 @@
 
 namespace powderdem::thermal {
 
+namespace {
+
+// Appends the pairs of `from` whose centres are closer than reach_m to `to`, in from's order,
+// with each one's index in `from` to `source` (when given).
+void keep_within(const neighbor::SpherePairs& from, const Eigen::Matrix3Xd& position_m,
+                 double reach_m, neighbor::SpherePairs& to, std::vector<std::int32_t>* source) {
+  const double reach_sq = reach_m * reach_m;
+  for (std::size_t k = 0; k < from.size(); ++k) {
+    const Vector3 separation =
+        position_m.col(from.b[k]) + from.shift_m[k] - position_m.col(from.a[k]);
+    if (separation.squaredNorm() < reach_sq) {
+      to.add(from.a[k], from.b[k], from.shift_m[k]);
+      if (source) source->push_back(static_cast<std::int32_t>(k));
+    }
+  }
+}
+
+// Offsets of the runs that `sphere` (one side of each pair) makes in a list sorted by it.
+std::vector<std::int32_t> run_offsets(std::size_t sphere_count,
+                                      const std::vector<std::int32_t>& sphere) {
+  std::vector<std::int32_t> first(sphere_count + 1, 0);
+  for (const std::int32_t s : sphere) ++first[s + 1];
+  for (std::size_t s = 0; s < sphere_count; ++s) first[s + 1] += first[s];
+  return first;
+}
+
+}  // namespace
+
 void RadiationList::build(const neighbor::PairQuery& query, double reach_m,
                           neighbor::CellList& cells) {
   neighbor::SpherePairs found;
   cells.find_pairs(query, found);
   pairs.clear();
-  const double reach_sq = reach_m * reach_m;
-  for (std::size_t k = 0; k < found.size(); ++k) {
-    const Vector3 separation =
-        query.position_m.col(found.b[k]) + found.shift_m[k] - query.position_m.col(found.a[k]);
-    if (separation.squaredNorm() < reach_sq) pairs.add(found.a[k], found.b[k], found.shift_m[k]);
-  }
+  keep_within(found, query.position_m, reach_m, pairs, nullptr);
   reference_position_m = query.position_m;
   updates_since_build = 0;
-  index(query.position_m.cols());
+  order();
 }
 
 void RadiationList::select(const RadiationList& from, const Eigen::Matrix3Xd& position_m,
                            double reach_m, std::vector<std::int32_t>& source_pair) {
   pairs.clear();
   source_pair.clear();
-  const double reach_sq = reach_m * reach_m;
-  for (std::size_t k = 0; k < from.size(); ++k) {
-    const Vector3 separation =
-        position_m.col(from.pairs.b[k]) + from.pairs.shift_m[k] - position_m.col(from.pairs.a[k]);
-    if (separation.squaredNorm() < reach_sq) {
-      pairs.add(from.pairs.a[k], from.pairs.b[k], from.pairs.shift_m[k]);
-      source_pair.push_back(static_cast<std::int32_t>(k));
-    }
-  }
+  keep_within(from.pairs, position_m, reach_m, pairs, &source_pair);
   reference_position_m = position_m;
-  updates_since_build = 0;
-  index(position_m.cols());  // keeps the order: `from` is already in it
+  index(position_m.cols());
 }
 
-void RadiationList::index(std::int64_t sphere_count) {
-  const auto n = static_cast<std::size_t>(sphere_count);
+void RadiationList::order() {
   const std::size_t m = pairs.size();
   // The cell search lists a pair from whichever sphere's cell it reached it: turned to a < b, the
   // pair's flow is the same whatever the build found.
+  std::int32_t spheres = 0;
   for (std::size_t k = 0; k < m; ++k) {
     if (pairs.a[k] > pairs.b[k]) {
       std::swap(pairs.a[k], pairs.b[k]);
       pairs.shift_m[k] = -pairs.shift_m[k];
     }
+    spheres = std::max(spheres, pairs.b[k] + 1);
   }
-  auto offsets = [&](const std::vector<std::int32_t>& sphere) {
-    std::vector<std::int32_t> first(n + 1, 0);
-    for (std::size_t k = 0; k < m; ++k) ++first[sphere[k] + 1];
-    for (std::size_t s = 0; s < n; ++s) first[s + 1] += first[s];
-    return first;
-  };
-  first_as_lower = offsets(pairs.a);
-  std::vector<std::int32_t> order(m);
-  std::vector<std::int32_t> next(first_as_lower.begin(), first_as_lower.end() - 1);
-  for (std::size_t k = 0; k < m; ++k) order[next[pairs.a[k]]++] = static_cast<std::int32_t>(k);
+  // By lower index (a counting sort), then within each lower index by (higher, shift).
+  const std::vector<std::int32_t> first = run_offsets(static_cast<std::size_t>(spheres), pairs.a);
+  std::vector<std::int32_t> sorted_pair(m);
+  std::vector<std::int32_t> next(first.begin(), first.end() - 1);
+  for (std::size_t k = 0; k < m; ++k)
+    sorted_pair[next[pairs.a[k]]++] = static_cast<std::int32_t>(k);
   auto key = [&](std::int32_t k) {
     const Vector3& s = pairs.shift_m[k];
     return std::make_tuple(pairs.b[k], s.x(), s.y(), s.z());
   };
-  for (std::size_t s = 0; s < n; ++s) {
-    std::sort(order.begin() + first_as_lower[s], order.begin() + first_as_lower[s + 1],
+  for (std::int32_t s = 0; s < spheres; ++s) {
+    std::sort(sorted_pair.begin() + first[s], sorted_pair.begin() + first[s + 1],
               [&](std::int32_t x, std::int32_t y) { return key(x) < key(y); });
   }
   neighbor::SpherePairs sorted;
   sorted.resize(m);
   for (std::size_t k = 0; k < m; ++k) {
-    sorted.a[k] = pairs.a[order[k]];
-    sorted.b[k] = pairs.b[order[k]];
-    sorted.shift_m[k] = pairs.shift_m[order[k]];
+    sorted.a[k] = pairs.a[sorted_pair[k]];
+    sorted.b[k] = pairs.b[sorted_pair[k]];
+    sorted.shift_m[k] = pairs.shift_m[sorted_pair[k]];
   }
   pairs = std::move(sorted);
+}
+
+void RadiationList::index(std::int64_t sphere_count) {
+  const auto n = static_cast<std::size_t>(sphere_count);
+  const std::size_t m = pairs.size();
+  first_as_lower = run_offsets(n, pairs.a);
   // Walking the pairs in order fills each sphere's higher-index run by ascending partner.
-  first_as_higher = offsets(pairs.b);
+  first_as_higher = run_offsets(n, pairs.b);
   as_higher_pair.resize(m);
-  next.assign(first_as_higher.begin(), first_as_higher.end() - 1);
+  std::vector<std::int32_t> next(first_as_higher.begin(), first_as_higher.end() - 1);
   for (std::size_t k = 0; k < m; ++k)
     as_higher_pair[next[pairs.b[k]]++] = static_cast<std::int32_t>(k);
 }

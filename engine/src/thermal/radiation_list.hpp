@@ -20,23 +20,24 @@ struct RadiationList {
   neighbor::SpherePairs pairs;
   // Sphere s is the lower index of pairs first_as_lower[s] .. first_as_lower[s + 1], and the
   // higher index of pairs as_higher_pair[first_as_higher[s] .. first_as_higher[s + 1]]; both
-  // runs ascend by partner.
+  // runs ascend by partner. Only a list whose flows are summed (the active pairs) is indexed.
   std::vector<std::int32_t> first_as_lower;
   std::vector<std::int32_t> first_as_higher;
   std::vector<std::int32_t> as_higher_pair;
   Eigen::Matrix3Xd reference_position_m;  // the sphere positions it was built from
   std::int64_t updates_since_build = 0;
 
-  // Lists the pairs of `query` whose centres are closer than reach_m; query.margin_m must let the
-  // cell list reach that far for every pair.
+  // Lists the pairs of `query` whose centres are closer than reach_m, in the list's order;
+  // query.margin_m must let the cell list reach that far for every pair.
   void build(const neighbor::PairQuery& query, double reach_m, neighbor::CellList& cells);
-  // Puts `pairs` (after a build, or pairs restored from a checkpoint) in the list's order, and
-  // indexes each sphere's runs.
-  void index(std::int64_t sphere_count);
+  // Puts `pairs` (after a search, or pairs restored from a checkpoint) in the list's order.
+  void order();
   // The pairs of `from` whose centres are now closer than reach_m, in its order, indexed, with
   // position_m as the reference; source_pair[k] is pair k's index in `from`.
   void select(const RadiationList& from, const Eigen::Matrix3Xd& position_m, double reach_m,
               std::vector<std::int32_t>& source_pair);
+  // Each sphere's runs, from pairs in the list's order.
+  void index(std::int64_t sphere_count);
   std::size_t size() const { return pairs.size(); }
 
   // Sphere s's share of `heat_into_lower_w` (per pair, the heat into its lower index, W): added

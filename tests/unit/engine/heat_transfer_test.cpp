@@ -544,8 +544,10 @@ TEST(RadiationList, ItsOrderDoesNotDependOnHowTheSearchFoundThePairs) {
   other.pairs.add(2, 0, -image);
   other.pairs.add(1, 3, Vector3::Zero());
   other.pairs.add(2, 0, Vector3::Zero());
-  found.index(4);
-  other.index(4);
+  for (thermal::RadiationList* list : {&found, &other}) {
+    list->order();
+    list->index(4);
+  }
   EXPECT_EQ(found.pairs.a, (std::vector<std::int32_t>{0, 0, 0, 1, 1}));
   EXPECT_EQ(found.pairs.b, (std::vector<std::int32_t>{2, 2, 3, 2, 3}));
   EXPECT_EQ(found.pairs.a, other.pairs.a);
@@ -581,7 +583,7 @@ TEST(RadiationPass, APairsFlowIsTheSameTakenAloneOrTwoAtATime) {
   for (int a = 0; a < spheres; ++a) {
     for (int b = a + 1; b < spheres; ++b) list.pairs.add(a, b, Vector3(0.0, 1e-7 * (a % 3), 0.0));
   }
-  list.index(spheres);
+  list.order();
   const auto pairs = static_cast<Eigen::Index>(list.size());
   Eigen::VectorXd coefficient(pairs);
   for (Eigen::Index k = 0; k < pairs; ++k) coefficient[k] = kSigma * 0.9 * (1.0 + uniform()) * 1e-9;
