@@ -40,4 +40,10 @@ inline double value_where(bool keep, double value) {
                                (std::uint64_t{0} - static_cast<std::uint64_t>(keep)));
 }
 
+// -value where `negate` (0 or 1), else value: a flip of the sign bit.
+inline double negated_where(std::uint32_t negate, double value) {
+  return std::bit_cast<double>(std::bit_cast<std::uint64_t>(value) ^
+                               (static_cast<std::uint64_t>(negate) << 63));
+}
+
 }  // namespace powderdem

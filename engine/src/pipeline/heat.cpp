@@ -155,6 +155,17 @@ void Simulation::Impl::select_active_radiation() {
     h.active_coefficient_w_per_k4[k] =
         h.radiation_pair_coefficient_w_per_k4[h.active_source_pair[k]];
   }
+  h.substrate_candidates.clear();
+  h.sphere_substrate_radiation_w.setZero(spheres.size());
+  if (h.substrate_wall >= 0) {
+    const Wall& substrate = walls[h.substrate_wall];
+    const double reach =
+        radiation_cutoff_m() + thermal::kActiveSkinDiameters * h.settings.reference_diameter_m;
+    for (Eigen::Index s = 0; s < spheres.size(); ++s) {
+      if (wall_proximity(substrate, spheres.position_m.col(s)).distance < reach)
+        h.substrate_candidates.push_back(static_cast<std::int32_t>(s));
+    }
+  }
   h.active_selected = true;
 }
 
@@ -213,9 +224,12 @@ void Simulation::Impl::evaluate_heat_flows() {
   const auto pair_count = static_cast<std::int64_t>(pairs.size());
   const auto wall_count = static_cast<std::int64_t>(wall_candidates.size());
   const auto radiation_count = static_cast<std::int64_t>(h.active_radiation.size());
+  const auto substrate_count =
+      h.substrate_wall >= 0 ? static_cast<std::int64_t>(h.substrate_candidates.size()) : 0;
   const bool conduction = h.settings.conduction;
   const bool radiation = h.settings.radiation;
   const double d50 = h.settings.reference_diameter_m;
+  const double substrate_cutoff = h.settings.radiation_cutoff_diameters * d50;
   const thermal::RadiationInputs radiation_inputs{spheres.position_m,
                                                   h.sphere_fourth_power_k4,
                                                   h.active_coefficient_w_per_k4,
@@ -232,7 +246,7 @@ void Simulation::Impl::evaluate_heat_flows() {
   if (radiation) h.radiation_pair_heat_w.resize(radiation_count);
   const Eigen::VectorXd& temperature = bodies.temperature_k;
   const int chunks =
-      chunk_count(team, std::max({pair_count, wall_count, radiation_count}));
+      chunk_count(team, std::max({pair_count, wall_count, radiation_count, substrate_count}));
   for_each_chunk(chunks, [&](int chunk) {
     if (conduction) {
       run_range(
@@ -285,6 +299,22 @@ void Simulation::Impl::evaluate_heat_flows() {
       const IndexRange range = chunk_range(radiation_count, chunk, chunks);
       thermal::radiation_pair_heat(h.active_radiation, radiation_inputs, range.begin, range.end,
                                    h.radiation_pair_heat_w.data());
+      run_range(
+          [&](std::int64_t k) POWDERDEM_LOOP_BODY {
+            const int s = h.substrate_candidates[k];
+            const Wall& substrate = walls[h.substrate_wall];
+            const int owner = spheres.owner[s];
+            // z_u: the height of the sphere's centre above the substrate.
+            const double height = wall_proximity(substrate, spheres.position_m.col(s)).distance;
+            const double r = spheres.radius_m[s];
+            const double area = tables.area_ratio(bodies.population[owner], bodies.shape[owner]) *
+                                r * r * h.shielding(height, d50);
+            const double emissivity = tables.emissivity(substrate.material, spheres.material[s]);
+            h.sphere_substrate_radiation_w[s] = value_where_below(
+                thermal::radiated_w(emissivity, area, substrate.temperature_k, temperature[owner]),
+                height, substrate_cutoff);
+          },
+          chunk_range(substrate_count, chunk, chunks));
     }
   });
 }
@@ -294,8 +324,6 @@ void Simulation::Impl::evaluate_heat_flows() {
 void Simulation::Impl::sum_body_heat(std::int64_t i) {
   thermal::ThermalState& h = *heat;
   const thermal::HeatTables& tables = h.tables;
-  const double d50 = h.settings.reference_diameter_m;
-  const double cutoff = h.settings.radiation_cutoff_diameters * d50;
   const double temperature = bodies.temperature_k[i];
   const double area_ratio = tables.area_ratio(bodies.population[i], bodies.shape[i]);
   double flow_w = 0.0;
@@ -315,18 +343,7 @@ void Simulation::Impl::sum_body_heat(std::int64_t i) {
     }
     if (h.settings.radiation) {
       flow_w = h.active_radiation.add_sphere_heat(s, h.radiation_pair_heat_w.data(), flow_w);
-      if (h.substrate_wall >= 0) {
-        const Wall& substrate = walls[h.substrate_wall];
-        // z_u: the height of the sphere's centre above the substrate.
-        const double height = wall_proximity(substrate, spheres.position_m.col(s)).distance;
-        if (height < cutoff) {
-          const double r = spheres.radius_m[s];
-          const double area = area_ratio * r * r * h.shielding(height, d50);
-          const double emissivity = tables.emissivity(substrate.material, spheres.material[s]);
-          substrate_w +=
-              thermal::radiated_w(emissivity, area, substrate.temperature_k, temperature);
-        }
-      }
+      if (h.substrate_wall >= 0) substrate_w += h.sphere_substrate_radiation_w[s];
     }
   }
   flow_w += substrate_w;

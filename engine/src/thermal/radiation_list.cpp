@@ -93,13 +93,20 @@ void RadiationList::order() {
 void RadiationList::index(std::int64_t sphere_count) {
   const auto n = static_cast<std::size_t>(sphere_count);
   const std::size_t m = pairs.size();
-  first_as_lower = run_offsets(n, pairs.a);
-  // Walking the pairs in order fills each sphere's higher-index run by ascending partner.
-  first_as_higher = run_offsets(n, pairs.b);
-  as_higher_pair.resize(m);
-  std::vector<std::int32_t> next(first_as_higher.begin(), first_as_higher.end() - 1);
+  first_of_sphere.assign(n + 1, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    ++first_of_sphere[pairs.a[k] + 1];
+    ++first_of_sphere[pairs.b[k] + 1];
+  }
+  for (std::size_t s = 0; s < n; ++s) first_of_sphere[s + 1] += first_of_sphere[s];
+  // Walking the pairs in order twice: first each sphere's partners below it (the pairs where it
+  // is the higher index, by ascending lower index), then those above it (by ascending higher).
+  its_pairs.resize(2 * m);
+  std::vector<std::int32_t> next(first_of_sphere.begin(), first_of_sphere.end() - 1);
   for (std::size_t k = 0; k < m; ++k)
-    as_higher_pair[next[pairs.b[k]]++] = static_cast<std::int32_t>(k);
+    its_pairs[next[pairs.b[k]]++] = 2 * static_cast<std::uint32_t>(k) + 1u;
+  for (std::size_t k = 0; k < m; ++k)
+    its_pairs[next[pairs.a[k]]++] = 2 * static_cast<std::uint32_t>(k);
 }
 
 void radiation_pair_heat(const RadiationList& list, const RadiationInputs& in, std::int64_t begin,

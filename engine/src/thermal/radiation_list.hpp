@@ -18,12 +18,12 @@ namespace powderdem::thermal {
 
 struct RadiationList {
   neighbor::SpherePairs pairs;
-  // Sphere s is the lower index of pairs first_as_lower[s] .. first_as_lower[s + 1], and the
-  // higher index of pairs as_higher_pair[first_as_higher[s] .. first_as_higher[s + 1]]; both
-  // runs ascend by partner. Only a list whose flows are summed (the active pairs) is indexed.
-  std::vector<std::int32_t> first_as_lower;
-  std::vector<std::int32_t> first_as_higher;
-  std::vector<std::int32_t> as_higher_pair;
+  // Sphere s's pairs are its_pairs[first_of_sphere[s] .. first_of_sphere[s + 1]], by ascending
+  // partner: those where it is the higher index, then those where it is the lower; each entry
+  // is 2 x (the pair's index) + 1 where s is the higher index. Only a list whose flows are
+  // summed (the active pairs) is indexed.
+  std::vector<std::int32_t> first_of_sphere;
+  std::vector<std::uint32_t> its_pairs;
   Eigen::Matrix3Xd reference_position_m;  // the sphere positions it was built from
   std::int64_t updates_since_build = 0;
 
@@ -41,12 +41,12 @@ struct RadiationList {
   std::size_t size() const { return pairs.size(); }
 
   // Sphere s's share of `heat_into_lower_w` (per pair, the heat into its lower index, W): added
-  // to `sum` partner by partner, in ascending order.
+  // to `sum` partner by partner, in ascending order, in one loop whose exit is the only branch.
   double add_sphere_heat(std::int32_t s, const double* heat_into_lower_w, double sum) const {
-    for (std::int32_t j = first_as_higher[s]; j < first_as_higher[s + 1]; ++j)
-      sum -= heat_into_lower_w[as_higher_pair[j]];
-    for (std::int32_t k = first_as_lower[s]; k < first_as_lower[s + 1]; ++k)
-      sum += heat_into_lower_w[k];
+    for (std::int32_t j = first_of_sphere[s]; j < first_of_sphere[s + 1]; ++j) {
+      const std::uint32_t entry = its_pairs[j];
+      sum += negated_where(entry & 1u, heat_into_lower_w[entry >> 1]);  // s - q == s + (-q)
+    }
     return sum;
   }
 };

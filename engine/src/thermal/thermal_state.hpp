@@ -74,6 +74,9 @@ struct ThermalState {
   RadiationList active_radiation;
   std::vector<std::int32_t> active_source_pair;  // each active pair's index in `radiation`
   Eigen::VectorXd active_coefficient_w_per_k4;
+  // The spheres within the cut-off plus kActiveSkinDiameters of the substrate when last
+  // selected; every other sphere's substrate radiation stays an exact zero until the next.
+  std::vector<std::int32_t> substrate_candidates;
   bool active_selected = false;
   // Derived from the list and the spheres whenever it is built or restored: per pair
   // sigma eps_uv A_uv / G, and per body an upper bound of its radiative conductance over T^3
@@ -88,6 +91,7 @@ struct ThermalState {
   Eigen::VectorXd radiation_pair_heat_w;
   Eigen::VectorXd pair_slot_conductance_w_per_k;
   Eigen::VectorXd sphere_fourth_power_k4;  // T_i^4 of each sphere's body, once per update
+  Eigen::VectorXd sphere_substrate_radiation_w;  // from the substrate into each sphere
   Eigen::VectorXd body_heat_w;
   Eigen::VectorXd body_substrate_radiation_w;
   Eigen::VectorXd body_convection_w;

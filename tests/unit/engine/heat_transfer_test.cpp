@@ -554,7 +554,7 @@ TEST(RadiationList, ItsOrderDoesNotDependOnHowTheSearchFoundThePairs) {
   EXPECT_EQ(found.pairs.b, other.pairs.b);
   EXPECT_EQ(found.pairs.shift_m, other.pairs.shift_m);
   EXPECT_EQ(found.pairs.shift_m[1], image);  // (0, 2) without the image first
-  EXPECT_EQ(found.as_higher_pair, other.as_higher_pair);
+  EXPECT_EQ(found.its_pairs, other.its_pairs);
   // Heat into each pair's lower index; a sphere takes +q as the lower index, -q as the higher.
   const std::vector<double> into_lower{1.0, 2.0, 4.0, 8.0, 16.0};
   const std::vector<double> expected{1.0 + 2.0 + 4.0, 8.0 + 16.0, -1.0 - 2.0 - 8.0, -4.0 - 16.0};
