@@ -10,6 +10,13 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+// Code for processors with AVX2, compiled whatever the build's target and run only where the
+// processor has it (thermal::avx2_available). Not FMA: a fused multiply-add rounds once where
+// the scalar code rounds twice, and the lanes must give the scalar code's bits.
+#define POWDERDEM_AVX2 __attribute__((target("avx2")))
+#endif
 
 #include "core/branchless.hpp"
 #include "powderdem/units.hpp"
@@ -105,6 +112,47 @@ class ShieldingTable {
                            _mm_mul_pd(h10, _mm_set_pd(from1.slope, from0.slope)));
     g = _mm_add_pd(g, _mm_mul_pd(h01, _mm_set_pd(to1.value, to0.value)));
     return _mm_add_pd(g, _mm_mul_pd(h11, _mm_set_pd(to1.slope, to0.slope)));
+  }
+#endif
+#if defined(POWDERDEM_AVX2)
+  // Four squared distances at once, lane by lane the operations of of_squared_distance.
+  POWDERDEM_AVX2 __m256d of_squared_distances(__m256d distance_sq_m2,
+                                              __m256d inverse_reference_diameter_sq) const {
+    const __m256d unclamped =
+        _mm256_mul_pd(_mm256_sub_pd(_mm256_mul_pd(distance_sq_m2, inverse_reference_diameter_sq),
+                                    _mm256_set1_pd(kFirstSquare)),
+                      _mm256_set1_pd(1.0 / kSquareStep));
+    const __m256d position = _mm256_min_pd(_mm256_max_pd(unclamped, _mm256_setzero_pd()),
+                                           _mm256_set1_pd(static_cast<double>(kIntervals)));
+    __m128i k = _mm256_cvttpd_epi32(position);
+    k = _mm_add_epi32(k, _mm_cmpeq_epi32(k, _mm_set1_epi32(kIntervals)));  // the last interval
+    const __m256d t = _mm256_sub_pd(position, _mm256_cvtepi32_pd(k));
+    // Each lane's two nodes, {value, slope} at k and k + 1, are 32 contiguous bytes.
+    const __m256d n0 = _mm256_loadu_pd(&of_square_[_mm_cvtsi128_si32(k)].value);
+    const __m256d n1 = _mm256_loadu_pd(&of_square_[_mm_extract_epi32(k, 1)].value);
+    const __m256d n2 = _mm256_loadu_pd(&of_square_[_mm_extract_epi32(k, 2)].value);
+    const __m256d n3 = _mm256_loadu_pd(&of_square_[_mm_extract_epi32(k, 3)].value);
+    const __m256d values01 = _mm256_unpacklo_pd(n0, n1);
+    const __m256d slopes01 = _mm256_unpackhi_pd(n0, n1);
+    const __m256d values23 = _mm256_unpacklo_pd(n2, n3);
+    const __m256d slopes23 = _mm256_unpackhi_pd(n2, n3);
+    const __m256d from_value = _mm256_permute2f128_pd(values01, values23, 0x20);
+    const __m256d to_value = _mm256_permute2f128_pd(values01, values23, 0x31);
+    const __m256d from_slope = _mm256_permute2f128_pd(slopes01, slopes23, 0x20);
+    const __m256d to_slope = _mm256_permute2f128_pd(slopes01, slopes23, 0x31);
+    const __m256d t2 = _mm256_mul_pd(t, t);
+    const __m256d t3 = _mm256_mul_pd(t2, t);
+    const __m256d two = _mm256_set1_pd(2.0);
+    const __m256d three = _mm256_set1_pd(3.0);
+    const __m256d h00 = _mm256_add_pd(
+        _mm256_sub_pd(_mm256_mul_pd(two, t3), _mm256_mul_pd(three, t2)), _mm256_set1_pd(1.0));
+    const __m256d h10 = _mm256_add_pd(_mm256_sub_pd(t3, _mm256_mul_pd(two, t2)), t);
+    const __m256d h01 =
+        _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(-2.0), t3), _mm256_mul_pd(three, t2));
+    const __m256d h11 = _mm256_sub_pd(t3, t2);
+    __m256d g = _mm256_add_pd(_mm256_mul_pd(h00, from_value), _mm256_mul_pd(h10, from_slope));
+    g = _mm256_add_pd(g, _mm256_mul_pd(h01, to_value));
+    return _mm256_add_pd(g, _mm256_mul_pd(h11, to_slope));
   }
 #endif
 

@@ -109,6 +109,72 @@ void RadiationList::index(std::int64_t sphere_count) {
     its_pairs[next[pairs.a[k]]++] = 2 * static_cast<std::uint32_t>(k);
 }
 
+bool avx2_available() {
+#if defined(POWDERDEM_AVX2)
+  static const bool available = __builtin_cpu_supports("avx2");
+  return available;
+#else
+  return false;
+#endif
+}
+
+namespace {
+
+#if defined(POWDERDEM_AVX2)
+// Four pairs at a time from `begin`, lane by lane the scalar loop's operations in its order;
+// returns the first pair not done.
+POWDERDEM_AVX2 std::int64_t radiation_pair_heat_by_four(const RadiationList& list,
+                                                        const RadiationInputs& in,
+                                                        std::int64_t begin, std::int64_t end,
+                                                        double* __restrict heat_into_lower_w) {
+  const std::int32_t* __restrict lower = list.pairs.a.data();
+  const std::int32_t* __restrict higher = list.pairs.b.data();
+  const Vector3* __restrict shift = list.pairs.shift_m.data();
+  const double* __restrict position = in.sphere_position_m.data();
+  const double* __restrict fourth = in.sphere_fourth_power_k4.data();
+  const double* __restrict coefficient = in.pair_coefficient_w_per_k4.data();
+  const __m256d inverse = _mm256_set1_pd(1.0 / (in.reference_diameter_m * in.reference_diameter_m));
+  const __m256d limit = _mm256_set1_pd(in.cutoff_m * in.cutoff_m);
+  std::int64_t k = begin;
+  for (; k + 3 < end; k += 4) {
+    const double* a0 = position + 3 * lower[k];
+    const double* a1 = position + 3 * lower[k + 1];
+    const double* a2 = position + 3 * lower[k + 2];
+    const double* a3 = position + 3 * lower[k + 3];
+    const double* b0 = position + 3 * higher[k];
+    const double* b1 = position + 3 * higher[k + 1];
+    const double* b2 = position + 3 * higher[k + 2];
+    const double* b3 = position + 3 * higher[k + 3];
+    const double* s = shift[k].data();  // four shifts, 12 contiguous doubles
+    auto component = [&](int axis) POWDERDEM_AVX2 {
+      return _mm256_sub_pd(
+          _mm256_add_pd(_mm256_set_pd(b3[axis], b2[axis], b1[axis], b0[axis]),
+                        _mm256_set_pd(s[9 + axis], s[6 + axis], s[3 + axis], s[axis])),
+          _mm256_set_pd(a3[axis], a2[axis], a1[axis], a0[axis]));
+    };
+    const __m256d x = component(0);
+    const __m256d y = component(1);
+    const __m256d z = component(2);
+    const __m256d distance_sq =
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x, x), _mm256_mul_pd(y, y)), _mm256_mul_pd(z, z));
+    const __m256d difference =
+        _mm256_sub_pd(_mm256_set_pd(fourth[higher[k + 3]], fourth[higher[k + 2]],
+                                    fourth[higher[k + 1]], fourth[higher[k]]),
+                      _mm256_set_pd(fourth[lower[k + 3]], fourth[lower[k + 2]],
+                                    fourth[lower[k + 1]], fourth[lower[k]]));
+    const __m256d into_lower =
+        _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(coefficient + k),
+                                    in.shielding.of_squared_distances(distance_sq, inverse)),
+                      difference);
+    _mm256_storeu_pd(heat_into_lower_w + k,
+                     _mm256_and_pd(_mm256_cmp_pd(distance_sq, limit, _CMP_LT_OQ), into_lower));
+  }
+  return k;
+}
+#endif
+
+}  // namespace
+
 void radiation_pair_heat(const RadiationList& list, const RadiationInputs& in, std::int64_t begin,
                          std::int64_t end, double* __restrict heat_into_lower_w) {
   // Plain pointers, so that the stores cannot be taken to alias the inputs and reload them.
@@ -122,6 +188,9 @@ void radiation_pair_heat(const RadiationList& list, const RadiationInputs& in, s
   const double inverse_d50_sq = 1.0 / (in.reference_diameter_m * in.reference_diameter_m);
   const double cutoff_sq = in.cutoff_m * in.cutoff_m;
   std::int64_t k = begin;
+#if defined(POWDERDEM_AVX2)
+  if (avx2_available()) k = radiation_pair_heat_by_four(list, in, begin, end, heat_into_lower_w);
+#endif
 #if defined(__SSE2__)
   // Two pairs at a time, each lane the scalar loop's operations in its order (the same bits):
   // the pass is bound by the latency of each pair's chain, and half the instructions let the

@@ -67,4 +67,7 @@ struct RadiationInputs {
 void radiation_pair_heat(const RadiationList& list, const RadiationInputs& in, std::int64_t begin,
                          std::int64_t end, double* heat_into_lower_w);
 
+// Whether the processor runs AVX2, which the radiation pass uses for four pairs at a time.
+bool avx2_available();
+
 }  // namespace powderdem::thermal

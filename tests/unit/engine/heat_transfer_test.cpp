@@ -6,9 +6,11 @@
 // Spheres are "held" by giving them a huge density and a correspondingly tiny heat capacity:
 // their heat capacity m c stays that of PA12 while contact forces cannot move them.
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -562,9 +564,10 @@ TEST(RadiationList, ItsOrderDoesNotDependOnHowTheSearchFoundThePairs) {
     EXPECT_EQ(found.add_sphere_heat(s, into_lower.data(), 0.0), expected[s]) << "sphere " << s;
 }
 
-// The pass takes pairs two at a time where it can and one at a time at the end of a range: a
-// pair's flow has the same bits either way, and follows sigma eps A G(d) (T_b^4 - T_a^4).
-TEST(RadiationPass, APairsFlowIsTheSameTakenAloneOrTwoAtATime) {
+// The pass takes pairs four at a time (with AVX2) or two at a time where it can, and one at a
+// time at the end of a range: a pair's flow has the same bits either way, and follows
+// sigma eps A G(d) (T_b^4 - T_a^4).
+TEST(RadiationPass, APairsFlowIsTheSameTakenAloneTwoOrFourAtATime) {
   const double d50 = 2.0 * kRadius;
   const int spheres = 40;
   Eigen::Matrix3Xd position(3, spheres);
@@ -590,13 +593,18 @@ TEST(RadiationPass, APairsFlowIsTheSameTakenAloneOrTwoAtATime) {
   const thermal::ShieldingTable shielding;
   const double cutoff = 1.3 * d50;
   const thermal::RadiationInputs in{position, fourth, coefficient, shielding, d50, cutoff};
-  std::vector<double> together(list.size()), alone(list.size());
+  if (!thermal::avx2_available()) std::cout << "no AVX2 here: four at a time is not tested\n";
+  std::vector<double> together(list.size()), in_twos(list.size()), alone(list.size());
   thermal::radiation_pair_heat(list, in, 0, pairs, together.data());
+  for (Eigen::Index k = 0; k < pairs; k += 2)
+    thermal::radiation_pair_heat(list, in, k, std::min(k + 2, pairs), in_twos.data());
   for (Eigen::Index k = 0; k < pairs; ++k)
     thermal::radiation_pair_heat(list, in, k, k + 1, alone.data());
   int inside = 0;
   for (Eigen::Index k = 0; k < pairs; ++k) {
     ASSERT_EQ(std::bit_cast<std::uint64_t>(together[k]), std::bit_cast<std::uint64_t>(alone[k]))
+        << "pair " << k;
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(in_twos[k]), std::bit_cast<std::uint64_t>(alone[k]))
         << "pair " << k;
     const int a = list.pairs.a[k];
     const int b = list.pairs.b[k];
