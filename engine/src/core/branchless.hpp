@@ -46,4 +46,8 @@ inline double negated_where(std::uint32_t negate, double value) {
                                (static_cast<std::uint64_t>(negate) << 63));
 }
 
+// The larger of a and b, NaN if either is: a NaN reaches the check that fails the run, whatever
+// the order in which maxima are combined.
+inline double max_or_nan(double a, double b) { return b > a || b != b ? b : a; }
+
 }  // namespace powderdem

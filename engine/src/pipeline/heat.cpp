@@ -319,9 +319,10 @@ void Simulation::Impl::evaluate_heat_flows() {
   });
 }
 
-// Q_i and the sum of body i's conductances: its spheres' rows, the substrate's radiation to
-// them, and convection; each sum in a fixed order.
-void Simulation::Impl::sum_body_heat(std::int64_t i) {
+// Q_i from its spheres' rows, the substrate's radiation to them, and convection, each sum in a
+// fixed order; returns how fast body i relaxes towards its neighbours (the sum of its
+// conductances over m_i c), for the stability scan.
+double Simulation::Impl::sum_body_heat(std::int64_t i) {
   thermal::ThermalState& h = *heat;
   const thermal::HeatTables& tables = h.tables;
   const double temperature = bodies.temperature_k[i];
@@ -363,8 +364,7 @@ void Simulation::Impl::sum_body_heat(std::int64_t i) {
   h.body_heat_w[i] = flow_w + convection_w;
   h.body_substrate_radiation_w[i] = substrate_w;
   h.body_convection_w[i] = convection_w;
-  // How fast body i relaxes towards its neighbours, for the stability scan.
-  h.body_rate_per_s[i] = conductance / body_heat_capacity_j_per_k(i);
+  return conductance / body_heat_capacity_j_per_k(i);
 }
 
 void Simulation::Impl::heat_update(double step_s) {
@@ -378,7 +378,6 @@ void Simulation::Impl::heat_update(double step_s) {
   h.body_heat_w.resize(n);
   h.body_substrate_radiation_w.resize(n);
   h.body_convection_w.resize(n);
-  h.body_rate_per_s.resize(n);
   if (h.settings.radiation) h.sphere_fourth_power_k4.resize(spheres.size());
   auto flows = [&] {
     if (h.settings.radiation) {
@@ -390,12 +389,21 @@ void Simulation::Impl::heat_update(double step_s) {
       });
     }
     evaluate_heat_flows();
-    parallel_for(team, n, [this](std::int64_t i) POWDERDEM_LOOP_BODY { sum_body_heat(i); });
+    h.chunk_max_rate_per_s.assign(static_cast<std::size_t>(chunk_count(team, n)), 0.0);
+    const int chunks =
+        parallel_chunks(team, n, [&](int chunk, std::int64_t begin, std::int64_t end) {
+          double largest = 0.0;
+          for (std::int64_t i = begin; i < end; ++i)
+            largest = max_or_nan(largest, sum_body_heat(i));
+          h.chunk_max_rate_per_s[chunk] = largest;
+        });
+    h.max_rate_per_s = 0.0;
+    for (int chunk = 0; chunk < chunks; ++chunk)
+      h.max_rate_per_s = max_or_nan(h.max_rate_per_s, h.chunk_max_rate_per_s[chunk]);
   };
   h.hottest_k = n > 0 ? bodies.temperature_k.maxCoeff() : 0.0;
   for (const Wall& wall : walls) h.hottest_k = std::max(h.hottest_k, wall.temperature_k);
   flows();
-  h.max_rate_per_s = n > 0 ? h.body_rate_per_s.maxCoeff() : 0.0;
   // Explicit Euler is stable while dt x (largest rate) <= 1 (Gershgorin on the conductance
   // matrix); past half of that, the update is split into equal sub-steps on the same network.
   const double needed =
@@ -410,16 +418,28 @@ void Simulation::Impl::heat_update(double step_s) {
   }
   const auto parts = static_cast<std::int64_t>(needed);
   const double part_s = step_s / static_cast<double>(parts);
+  // The last part also finds the first body at its melting temperature (each chunk's first, the
+  // earliest chunk's winning): the same body for any thread count.
+  h.chunk_first_melted.assign(static_cast<std::size_t>(chunk_count(team, n)), n);
   for (std::int64_t part = 0; part < parts; ++part) {
     if (part > 0) flows();
-    parallel_for(team, n, [&](std::int64_t i) POWDERDEM_LOOP_BODY {
-      bodies.temperature_k[i] += part_s * h.body_heat_w[i] / body_heat_capacity_j_per_k(i);
+    const bool last = part + 1 == parts;
+    parallel_chunks(team, n, [&](int chunk, std::int64_t begin, std::int64_t end) {
+      std::int64_t first_melted = n;
+      for (std::int64_t i = begin; i < end; ++i) {
+        bodies.temperature_k[i] += part_s * h.body_heat_w[i] / body_heat_capacity_j_per_k(i);
+        if (last && first_melted == n && !(bodies.temperature_k[i] < melting_temperature_k(i)))
+          first_melted = i;
+      }
+      h.chunk_first_melted[chunk] = first_melted;
     });
     book_heat(part_s);
   }
   ++h.updates;
   h.substeps += parts - 1;
-  check_melting();
+  const std::int64_t melted =
+      *std::min_element(h.chunk_first_melted.begin(), h.chunk_first_melted.end());
+  if (melted < n) fail_melted(melted);
 }
 
 // What crossed the boundary in this update, summed serially in list and body order (the same
@@ -433,8 +453,14 @@ void Simulation::Impl::book_heat(double step_s) {
     }
   }
   if (h.substrate_wall >= 0 && h.settings.radiation) {
+    // In body order over the bodies near the substrate: every other body's share is exactly 0.
     double radiated = 0.0;
-    for (Eigen::Index i = 0; i < bodies.size(); ++i) radiated += h.body_substrate_radiation_w[i];
+    int last_owner = -1;
+    for (const std::int32_t s : h.substrate_candidates) {
+      const int owner = spheres.owner[s];
+      if (owner != last_owner) radiated += h.body_substrate_radiation_w[owner];
+      last_owner = owner;
+    }
     h.books.wall_heat_flow_w[h.substrate_wall] += radiated;
   }
   for (std::size_t w = 0; w < h.books.wall_heat_flow_w.size(); ++w) {
@@ -447,17 +473,17 @@ void Simulation::Impl::book_heat(double step_s) {
   }
 }
 
-void Simulation::Impl::check_melting() {
-  for (Eigen::Index i = 0; i < bodies.size(); ++i) {
-    const Material& m = heat->tables.population_material[bodies.population[i]];
-    if (!(bodies.temperature_k[i] < m.melting_temperature_k)) {
-      std::ostringstream what;
-      what << "temperature " << bodies.temperature_k[i] << " K reached the melting temperature "
-           << m.melting_temperature_k << " K of material '" << m.name
-           << "': the solid contact model does not hold for molten powder";
-      fail(what.str(), bodies.id[i]);
-    }
-  }
+double Simulation::Impl::melting_temperature_k(std::int64_t i) const {
+  return heat->tables.population_material[bodies.population[i]].melting_temperature_k;
+}
+
+void Simulation::Impl::fail_melted(std::int64_t i) {
+  const Material& m = heat->tables.population_material[bodies.population[i]];
+  std::ostringstream what;
+  what << "temperature " << bodies.temperature_k[i] << " K reached the melting temperature "
+       << m.melting_temperature_k << " K of material '" << m.name
+       << "': the solid contact model does not hold for molten powder";
+  fail(what.str(), bodies.id[i]);
 }
 
 // ------------------------------------------------------------------ frozen mechanics

@@ -204,9 +204,10 @@ struct Simulation::Impl {
   bool active_radiation_due() const;
   void select_active_radiation();
   void evaluate_heat_flows();
-  void sum_body_heat(std::int64_t i);
+  double sum_body_heat(std::int64_t i);
   void book_heat(double step_s);
-  void check_melting();
+  double melting_temperature_k(std::int64_t i) const;
+  [[noreturn]] void fail_melted(std::int64_t i);
   // frozen mechanics
   bool blade_due() const;  // the blade moves in the next step
   void check_freeze();     // the stage
