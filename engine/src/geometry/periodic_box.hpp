@@ -5,6 +5,18 @@
 
 namespace powderdem {
 
+// std::round to the bit (halves away from zero, the sign of a zero kept), inline: a build for
+// the baseline x86-64 calls libm for std::round, and the cell search rounds once per candidate
+// pair, where the call's register spills cost more than the rounding.
+inline double round_without_a_call(double q) {
+  constexpr double kShifter = 6755399441055744.0;  // 1.5 x 2^52: q + it rounds q to a whole number
+  if (!(std::abs(q) < 2251799813685248.0)) return std::round(q);  // 2^51, and NaN
+  const double nearest_even = (q + kShifter) - kShifter;
+  const double rounded =
+      std::abs(q - nearest_even) == 0.5 ? q + std::copysign(0.5, q) : nearest_even;
+  return std::copysign(rounded, q);
+}
+
 // The simulation box with its periodic axes: minimum images and wrapping.
 class PeriodicBox {
  public:
@@ -18,14 +30,15 @@ class PeriodicBox {
   const Vector3& length() const { return length_; }
   bool periodic(int axis) const { return periodic_[axis]; }
 
-  // The shift to add to `b - a` so that it becomes the shortest periodic image.
+  // The shift to add to `b - a` so that it becomes the shortest periodic image. Built from its
+  // components rather than written axis by axis: a vector stored piece by piece and then read
+  // whole stalls the store-to-load forwarding, once per candidate pair of the cell search.
   Vector3 image_shift(const Vector3& separation) const {
-    Vector3 shift = Vector3::Zero();
-    for (int axis = 0; axis < 2; ++axis) {
-      if (periodic_[axis])
-        shift[axis] = -length_[axis] * std::round(separation[axis] / length_[axis]);
-    }
-    return shift;
+    return Vector3(image_shift_along(0, separation.x()), image_shift_along(1, separation.y()), 0.0);
+  }
+  double image_shift_along(int axis, double separation) const {
+    return periodic_[axis] ? -length_[axis] * round_without_a_call(separation / length_[axis])
+                           : 0.0;
   }
 
   // Brings a position back into [lower, upper) along the periodic axes.

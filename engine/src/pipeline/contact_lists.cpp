@@ -95,6 +95,7 @@ void Simulation::Impl::rebuild_contacts() {
   if (bad < bodies.size()) fail("non-finite position", bodies.id[bad]);
   parallel_for(team, bodies.size(), [&](std::int64_t i) { box.wrap(bodies.position_m.col(i)); });
   gather();
+  if (heat && heat->radiation_listed) follow_radiation_wraps();
   const neighbor::PairQuery query{
       spheres.position_m, spheres.radius_m, spheres.owner, box, skin_m + adhesion_reach_m, team};
   cells.find_pairs(query, pairs);

@@ -55,12 +55,24 @@ void Simulation::Impl::configure_heat() {
   }
   if (!heat) heat.emplace();
   thermal::ThermalState& h = *heat;
-  h.settings = *config.heat;
+  const HeatTransfer& rule = *config.heat;
+  const bool same_reach =
+      rule.radiation_cutoff_diameters == h.settings.radiation_cutoff_diameters &&
+      rule.radiation_skin_diameters == h.settings.radiation_skin_diameters &&
+      rule.reference_diameter_m == h.settings.reference_diameter_m;
+  h.settings = rule;
   h.tables = thermal::HeatTables(config);
   h.substrate_wall = !config.planes.empty() && config.planes.front().name == "substrate" ? 0 : -1;
   h.books.wall_heat_in_j.resize(walls.size(), 0.0);
   h.books.wall_heat_flow_w.resize(walls.size(), 0.0);
-  h.radiation_listed = false;  // the cut-off or the skin may have changed
+  // A change that leaves the list's reach alone (the update interval, say) keeps the list, a
+  // search of tens of milliseconds on a large bed; materials and walls may have changed.
+  h.active_selected = false;
+  if (!same_reach) {
+    h.radiation_listed = false;
+  } else if (h.radiation_listed) {
+    derive_radiation_coefficients();
+  }
 }
 
 double Simulation::Impl::body_heat_capacity_j_per_k(std::int64_t i) const {
@@ -127,13 +139,24 @@ bool Simulation::Impl::a_sphere_moved(const Eigen::Matrix3Xd& reference_m,
 void Simulation::Impl::list_radiation_pairs() {
   thermal::ThermalState& h = *heat;
   h.active_selected = false;
-  const double reach = radiation_reach_m();
-  const double smallest_radius = spheres.size() > 0 ? spheres.radius_m.minCoeff() : 0.0;
-  const neighbor::PairQuery query{spheres.position_m, spheres.radius_m, spheres.owner, box,
-                                  std::max(0.0, reach - 2.0 * smallest_radius), team};
-  h.radiation.build(query, reach, h.radiation_cells);
+  h.radiation.build(spheres.position_m, spheres.owner, box, radiation_reach_m(), team,
+                    h.radiation_cells);
   h.radiation_listed = true;
   derive_radiation_coefficients();
+}
+
+// A re-sort or a removal renumbers the spheres: the radiation list follows instead of being
+// searched afresh (which pairs it holds, within its reach, changes no result).
+void Simulation::Impl::renumber_radiation(const std::vector<std::int32_t>& old_sphere) {
+  thermal::ThermalState& h = *heat;
+  h.radiation.renumber(old_sphere);
+  derive_radiation_coefficients();
+  h.active_selected = false;
+}
+
+void Simulation::Impl::follow_radiation_wraps() {
+  thermal::ThermalState& h = *heat;
+  if (h.radiation.follow_wraps(spheres.position_m, box)) h.active_selected = false;
 }
 
 bool Simulation::Impl::active_radiation_due() const {

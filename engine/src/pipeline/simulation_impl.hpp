@@ -201,6 +201,8 @@ struct Simulation::Impl {
   void derive_radiation_coefficients();
   double radiation_cutoff_m() const;
   bool a_sphere_moved(const Eigen::Matrix3Xd& reference_m, double distance_m) const;
+  void renumber_radiation(const std::vector<std::int32_t>& old_sphere);
+  void follow_radiation_wraps();
   bool active_radiation_due() const;
   void select_active_radiation();
   void evaluate_heat_flows();

@@ -216,7 +216,7 @@ void Simulation::Impl::reorder_bodies(const std::vector<std::int32_t>& order) {
   // Sphere indices changed: the lists must be rebuilt before the next force evaluation.
   lists_stale = true;
   ++body_order;
-  if (heat) heat->radiation_listed = false;
+  if (heat && heat->radiation_listed) renumber_radiation(sphere_order);
 }
 
 void Simulation::Impl::fail(const std::string& what, std::int64_t body) {

@@ -1,6 +1,7 @@
 #include "thermal/radiation_list.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 #include <utility>
 
@@ -34,13 +35,14 @@ std::vector<std::int32_t> run_offsets(std::size_t sphere_count,
 
 }  // namespace
 
-void RadiationList::build(const neighbor::PairQuery& query, double reach_m,
-                          neighbor::CellList& cells) {
-  neighbor::SpherePairs found;
-  cells.find_pairs(query, found);
-  pairs.clear();
-  keep_within(found, query.position_m, reach_m, pairs, nullptr);
-  reference_position_m = query.position_m;
+void RadiationList::build(const Eigen::Matrix3Xd& position_m,
+                          const std::vector<std::int32_t>& owner, const PeriodicBox& box,
+                          double reach_m, int threads, neighbor::CellList& cells) {
+  // Radius 0 and a margin of reach_m: the search itself keeps the pairs whose centres are
+  // closer than reach_m.
+  const Eigen::VectorXd no_radius = Eigen::VectorXd::Zero(position_m.cols());
+  cells.find_pairs({position_m, no_radius, owner, box, reach_m, threads}, pairs);
+  reference_position_m = position_m;
   updates_since_build = 0;
   order();
 }
@@ -52,6 +54,51 @@ void RadiationList::select(const RadiationList& from, const Eigen::Matrix3Xd& po
   keep_within(from.pairs, position_m, reach_m, pairs, &source_pair);
   reference_position_m = position_m;
   index(position_m.cols());
+}
+
+void RadiationList::renumber(const std::vector<std::int32_t>& old_sphere) {
+  std::vector<std::int32_t> new_index(static_cast<std::size_t>(reference_position_m.cols()), -1);
+  for (std::size_t j = 0; j < old_sphere.size(); ++j)
+    new_index[old_sphere[j]] = static_cast<std::int32_t>(j);
+  neighbor::SpherePairs kept;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const std::int32_t a = new_index[pairs.a[k]];
+    const std::int32_t b = new_index[pairs.b[k]];
+    if (a >= 0 && b >= 0) kept.add(a, b, pairs.shift_m[k]);
+  }
+  pairs = std::move(kept);
+  Eigen::Matrix3Xd reference(3, static_cast<Eigen::Index>(old_sphere.size()));
+  for (std::size_t j = 0; j < old_sphere.size(); ++j)
+    reference.col(static_cast<Eigen::Index>(j)) = reference_position_m.col(old_sphere[j]);
+  reference_position_m = std::move(reference);
+  order();
+}
+
+bool RadiationList::follow_wraps(const Eigen::Matrix3Xd& position_m, const PeriodicBox& box) {
+  // A sphere moves far less than half a period between checks, so its displacement from the
+  // reference, in periods and rounded, counts its wraps.
+  const Eigen::Index n = reference_position_m.cols();
+  Eigen::Matrix2Xd wraps = Eigen::Matrix2Xd::Zero(2, n);
+  bool any = false;
+  for (int axis = 0; axis < 2; ++axis) {
+    if (!box.periodic(axis)) continue;
+    const double period = box.length()[axis];
+    for (Eigen::Index s = 0; s < n; ++s) {
+      const double w = std::round((position_m(axis, s) - reference_position_m(axis, s)) / period);
+      if (w == 0.0) continue;
+      wraps(axis, s) = w;
+      reference_position_m(axis, s) += w * period;
+      any = true;
+    }
+  }
+  if (!any) return false;
+  // A pair with a wrapped sphere takes the shift a search would now find. The list holds each
+  // pair of spheres once, so its order by (a, b, shift) is kept.
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (wraps.col(pairs.a[k]).isZero() && wraps.col(pairs.b[k]).isZero()) continue;
+    pairs.shift_m[k] = box.image_shift(position_m.col(pairs.b[k]) - position_m.col(pairs.a[k]));
+  }
+  return true;
 }
 
 void RadiationList::order() {

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "geometry/periodic_box.hpp"
 #include "neighbor/cell_list.hpp"
 #include "neighbor/sphere_pairs.hpp"
 #include "thermal/heat_kernels.hpp"
@@ -27,9 +28,18 @@ struct RadiationList {
   Eigen::Matrix3Xd reference_position_m;  // the sphere positions it was built from
   std::int64_t updates_since_build = 0;
 
-  // Lists the pairs of `query` whose centres are closer than reach_m, in the list's order;
-  // query.margin_m must let the cell list reach that far for every pair.
-  void build(const neighbor::PairQuery& query, double reach_m, neighbor::CellList& cells);
+  // Lists the pairs of spheres of different owners whose centres are closer than reach_m, in
+  // the list's order.
+  void build(const Eigen::Matrix3Xd& position_m, const std::vector<std::int32_t>& owner,
+             const PeriodicBox& box, double reach_m, int threads, neighbor::CellList& cells);
+  // The same list after the spheres were renumbered or removed: old_sphere[j] is the former
+  // index of sphere j, and pairs with a sphere that is gone are dropped. The list stays valid
+  // for its reference positions, so it is not rebuilt when the bodies are re-sorted.
+  void renumber(const std::vector<std::int32_t>& old_sphere);
+  // After spheres were wrapped into the box along its periodic axes: each wrapped sphere's
+  // reference moves with it and its pairs' shifts take up the jump, so the list stays valid
+  // instead of seeming to need a search. Returns whether any sphere had wrapped.
+  bool follow_wraps(const Eigen::Matrix3Xd& position_m, const PeriodicBox& box);
   // Puts `pairs` (after a search, or pairs restored from a checkpoint) in the list's order.
   void order();
   // The pairs of `from` whose centres are now closer than reach_m, in its order, indexed, with

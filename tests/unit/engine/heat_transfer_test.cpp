@@ -564,6 +564,73 @@ TEST(RadiationList, ItsOrderDoesNotDependOnHowTheSearchFoundThePairs) {
     EXPECT_EQ(found.add_sphere_heat(s, into_lower.data(), 0.0), expected[s]) << "sphere " << s;
 }
 
+// A re-sort renumbers the spheres and a removal drops some: the list follows, each pair turned
+// and re-sorted as if found afresh, the reference positions with their spheres.
+TEST(RadiationList, FollowsTheSpheresWhenTheyAreRenumberedOrRemoved) {
+  const Vector3 image(0.0, 1e-4, 0.0);
+  thermal::RadiationList list;
+  list.pairs.add(0, 1, Vector3::Zero());
+  list.pairs.add(0, 3, image);
+  list.pairs.add(1, 2, Vector3::Zero());
+  list.pairs.add(2, 3, Vector3::Zero());
+  list.reference_position_m = Eigen::Matrix3Xd::Zero(3, 4);
+  for (int s = 0; s < 4; ++s) list.reference_position_m(0, s) = s;
+  list.order();
+  // New sphere j was sphere old[j]; old sphere 1 is gone.
+  list.renumber({3, 0, 2});
+  thermal::RadiationList expected;
+  expected.pairs.add(1, 0, image);            // was (0, 3)
+  expected.pairs.add(2, 0, Vector3::Zero());  // was (2, 3)
+  expected.order();
+  EXPECT_EQ(list.pairs.a, expected.pairs.a);
+  EXPECT_EQ(list.pairs.b, expected.pairs.b);
+  EXPECT_EQ(list.pairs.shift_m, expected.pairs.shift_m);
+  EXPECT_EQ(list.pairs.shift_m[0], -image);  // (0, 1): the old (0, 3) seen from the other side
+  ASSERT_EQ(list.reference_position_m.cols(), 3);
+  EXPECT_EQ(list.reference_position_m(0, 0), 3.0);
+  EXPECT_EQ(list.reference_position_m(0, 1), 0.0);
+  EXPECT_EQ(list.reference_position_m(0, 2), 2.0);
+}
+
+// Wrapping a sphere into the box moves it by a period: the list's shifts and reference follow,
+// giving its pairs the shifts a search would find and the separations they had before.
+TEST(RadiationList, FollowsASphereWrappedIntoTheBox) {
+  Domain domain;
+  domain.upper_m = Vector3(1e-3, 4e-4, 1e-3);
+  const PeriodicBox box(domain);
+  const double period = 4e-4;
+  Eigen::Matrix3Xd position(3, 3);
+  position.col(0) = Vector3(5e-4, 3.9e-4, 1e-4);  // near the upper y face
+  position.col(1) = Vector3(5e-4, 0.1e-4, 1e-4);  // its neighbour through the face
+  position.col(2) = Vector3(6e-4, 3.0e-4, 1e-4);
+  thermal::RadiationList list;
+  list.reference_position_m = position;
+  list.pairs.add(0, 1, box.image_shift(position.col(1) - position.col(0)));
+  list.pairs.add(0, 2, box.image_shift(position.col(2) - position.col(0)));
+  list.order();
+  auto separation = [&](std::size_t k) {
+    return Vector3(position.col(list.pairs.b[k]) + list.pairs.shift_m[k] -
+                   position.col(list.pairs.a[k]));
+  };
+  const Vector3 before01 = separation(0);
+  const Vector3 before02 = separation(1);
+  EXPECT_FALSE(list.follow_wraps(position, box));
+  position.col(0).y() += 0.2e-4;  // crosses the face: wrapped to the bottom
+  box.wrap(position.col(0));
+  ASSERT_LT(position(1, 0), 1e-4);
+  EXPECT_TRUE(list.follow_wraps(position, box));
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(list.pairs.shift_m[k],
+              box.image_shift(position.col(list.pairs.b[k]) - position.col(list.pairs.a[k])))
+        << "pair " << k;
+  }
+  EXPECT_NEAR((separation(0) - before01 - Vector3(0.0, -0.2e-4, 0.0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((separation(1) - before02 - Vector3(0.0, -0.2e-4, 0.0)).norm(), 0.0, 1e-15);
+  // The reference moved with the sphere: its displacement is the 0.2e-4 it really moved.
+  EXPECT_NEAR((position.col(0) - list.reference_position_m.col(0)).y(), 0.2e-4, 1e-15);
+  EXPECT_NEAR(list.reference_position_m(1, 0), 3.9e-4 - period, 1e-15);
+}
+
 // The pass takes pairs four at a time (with AVX2) or two at a time where it can, and one at a
 // time at the end of a range: a pair's flow has the same bits either way, and follows
 // sigma eps A G(d) (T_b^4 - T_a^4).

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
 
 namespace powderdem {
 namespace {
@@ -30,6 +34,39 @@ TEST(PeriodicBox, WrapsOnlyThePeriodicAxesIntoTheHalfOpenBox) {
     EXPECT_EQ(p.x(), -1e-3);
     EXPECT_EQ(p.z(), 2e-3);
   }
+}
+
+TEST(PeriodicBox, ItsRoundingIsStdRoundToTheBit) {
+  std::vector<double> values{0.0,
+                             -0.0,
+                             0.5,
+                             -0.5,
+                             1.5,
+                             -1.5,
+                             2.5,
+                             -2.5,
+                             0.49999999999999994,
+                             -0.49999999999999994,
+                             1e15 + 0.5,
+                             2251799813685248.5,
+                             4.5e15,
+                             1e300,
+                             -1e300,
+                             std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity()};
+  std::uint64_t state = 7;
+  for (int k = 0; k < 100000; ++k) {  // separations over a period, and beyond
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    const double u = static_cast<double>(state >> 11) / 9007199254740992.0;
+    values.push_back((u - 0.5) * std::pow(10.0, k % 7 - 2));
+    values.push_back(std::nextafter(std::round(values.back()) + 0.5, 0.0));
+  }
+  for (const double q : values) {
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(round_without_a_call(q)),
+              std::bit_cast<std::uint64_t>(std::round(q)))
+        << q;
+  }
+  EXPECT_TRUE(std::isnan(round_without_a_call(std::nan(""))));
 }
 
 TEST(PeriodicBox, ImageShiftGivesTheNearestImage) {
