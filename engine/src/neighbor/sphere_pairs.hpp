@@ -25,6 +25,11 @@ struct SpherePairs {
     b.resize(n);
     shift_m.resize(n);
   }
+  void reserve(std::size_t n) {
+    a.reserve(n);
+    b.reserve(n);
+    shift_m.reserve(n);
+  }
   void add(std::int32_t first, std::int32_t second, const Vector3& shift) {
     a.push_back(first);
     b.push_back(second);

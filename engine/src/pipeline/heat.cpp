@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "contact/modulus_kernel.hpp"
@@ -126,14 +127,27 @@ double Simulation::Impl::radiation_reach_m() const {
   return radiation_cutoff_m() + rule.radiation_skin_diameters * rule.reference_diameter_m;
 }
 
-// Whether a sphere has moved `distance_m` or more from `reference_m`.
-bool Simulation::Impl::a_sphere_moved(const Eigen::Matrix3Xd& reference_m,
-                                      double distance_m) const {
-  const Eigen::Index n = spheres.size();
-  return parallel_find_first(team, n, [&](std::int64_t s) {
-           return (spheres.position_m.col(s) - reference_m.col(s)).squaredNorm() >=
-                  distance_m * distance_m;
-         }) < n;
+// The largest squared distance of a sphere from `reference_m`. A NaN position (which the state
+// guard fails) counts as no move.
+double Simulation::Impl::largest_move_sq_m2(const Eigen::Matrix3Xd& reference_m) const {
+  auto move_sq = [&](std::int64_t s) {
+    return (spheres.position_m.col(s) - reference_m.col(s)).squaredNorm();
+  };
+  std::vector<double> largest(static_cast<std::size_t>(chunk_count(team, spheres.size())), 0.0);
+  const int chunks =
+      parallel_chunks(team, spheres.size(), [&](int chunk, std::int64_t begin, std::int64_t end) {
+        // Two running maxima, so that the chain of maxsd does not set the pace.
+        double even = 0.0;
+        double odd = 0.0;
+        std::int64_t s = begin;
+        for (; s + 1 < end; s += 2) {
+          even = std::max(even, move_sq(s));
+          odd = std::max(odd, move_sq(s + 1));
+        }
+        if (s < end) even = std::max(even, move_sq(s));
+        largest[chunk] = std::max(even, odd);
+      });
+  return *std::max_element(largest.begin(), largest.begin() + chunks);
 }
 
 void Simulation::Impl::list_radiation_pairs() {
@@ -159,11 +173,10 @@ void Simulation::Impl::follow_radiation_wraps() {
   if (h.radiation.follow_wraps(spheres.position_m, box)) h.active_selected = false;
 }
 
-bool Simulation::Impl::active_radiation_due() const {
+bool Simulation::Impl::active_radiation_due(double moved_sq_m2) const {
   const thermal::ThermalState& h = *heat;
-  return !h.active_selected ||
-         a_sphere_moved(h.active_radiation.reference_position_m,
-                        0.5 * thermal::kActiveSkinDiameters * h.settings.reference_diameter_m);
+  const double half_skin = 0.5 * thermal::kActiveSkinDiameters * h.settings.reference_diameter_m;
+  return !h.active_selected || moved_sq_m2 >= half_skin * half_skin;
 }
 
 void Simulation::Impl::select_active_radiation() {
@@ -172,6 +185,9 @@ void Simulation::Impl::select_active_radiation() {
       h.radiation, spheres.position_m,
       radiation_cutoff_m() + thermal::kActiveSkinDiameters * h.settings.reference_diameter_m,
       h.active_source_pair);
+  // How far the list's reference lies from this one: a bound on the spheres' moves since the
+  // list was built, for radiation_list_due.
+  h.active_offset_from_list_m = std::sqrt(largest_move_sq_m2(h.radiation.reference_position_m));
   const auto count = static_cast<Eigen::Index>(h.active_source_pair.size());
   h.active_coefficient_w_per_k4.resize(count);
   for (Eigen::Index k = 0; k < count; ++k) {
@@ -229,14 +245,21 @@ void Simulation::Impl::derive_radiation_coefficients() {
   }
 }
 
-bool Simulation::Impl::radiation_list_due() const {
+// moved_sq_m2: the largest squared move of a sphere since the active pairs were selected.
+bool Simulation::Impl::radiation_list_due(double moved_sq_m2) const {
   const thermal::ThermalState& h = *heat;
   if (!h.radiation_listed) return true;
   const std::int64_t interval = h.settings.radiation_list_interval;
   if (interval > 0) return h.radiation.updates_since_build >= interval;
-  return a_sphere_moved(
-      h.radiation.reference_position_m,
-      0.5 * h.settings.radiation_skin_diameters * h.settings.reference_diameter_m);
+  const double half_skin =
+      0.5 * h.settings.radiation_skin_diameters * h.settings.reference_diameter_m;
+  // A sphere is at most (its move since the selection) + (the selection's offset from the
+  // list's reference) from where the list saw it: the list's own scan only once that bound,
+  // shrunk for rounding, reaches half the skin.
+  if (h.active_selected &&
+      std::sqrt(moved_sq_m2) + h.active_offset_from_list_m < (1.0 - 1e-9) * half_skin)
+    return false;
+  return largest_move_sq_m2(h.radiation.reference_position_m) >= half_skin * half_skin;
 }
 
 // Every contact's and radiation pair's heat flow (one writer per slot or pair), in one parallel
@@ -394,9 +417,12 @@ void Simulation::Impl::heat_update(double step_s) {
   thermal::ThermalState& h = *heat;
   const Eigen::Index n = bodies.size();
   if (h.settings.radiation) {
-    if (radiation_list_due()) list_radiation_pairs();
+    const double moved_sq_m2 = h.active_selected
+                                   ? largest_move_sq_m2(h.active_radiation.reference_position_m)
+                                   : std::numeric_limits<double>::infinity();
+    if (radiation_list_due(moved_sq_m2)) list_radiation_pairs();
     ++h.radiation.updates_since_build;
-    if (active_radiation_due()) select_active_radiation();
+    if (active_radiation_due(moved_sq_m2)) select_active_radiation();
   }
   h.body_heat_w.resize(n);
   h.body_substrate_radiation_w.resize(n);

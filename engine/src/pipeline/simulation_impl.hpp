@@ -195,15 +195,15 @@ struct Simulation::Impl {
   void update_heat();  // the stage
   void update_heat_through(std::int64_t through);
   void heat_update(double step_s);
-  bool radiation_list_due() const;
+  bool radiation_list_due(double moved_sq_m2) const;
   double radiation_reach_m() const;
   void list_radiation_pairs();
   void derive_radiation_coefficients();
   double radiation_cutoff_m() const;
-  bool a_sphere_moved(const Eigen::Matrix3Xd& reference_m, double distance_m) const;
+  double largest_move_sq_m2(const Eigen::Matrix3Xd& reference_m) const;
   void renumber_radiation(const std::vector<std::int32_t>& old_sphere);
   void follow_radiation_wraps();
-  bool active_radiation_due() const;
+  bool active_radiation_due(double moved_sq_m2) const;
   void select_active_radiation();
   void evaluate_heat_flows();
   double sum_body_heat(std::int64_t i);

@@ -14,6 +14,7 @@ namespace {
 void keep_within(const neighbor::SpherePairs& from, const Eigen::Matrix3Xd& position_m,
                  double reach_m, neighbor::SpherePairs& to, std::vector<std::int32_t>* source) {
   const double reach_sq = reach_m * reach_m;
+  to.reserve(to.size() + from.size());  // growing by doubling costs more than the spare memory
   for (std::size_t k = 0; k < from.size(); ++k) {
     const Vector3 separation =
         position_m.col(from.b[k]) + from.shift_m[k] - position_m.col(from.a[k]);

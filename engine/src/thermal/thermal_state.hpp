@@ -78,6 +78,7 @@ struct ThermalState {
   // selected; every other sphere's substrate radiation stays an exact zero until the next.
   std::vector<std::int32_t> substrate_candidates;
   bool active_selected = false;
+  double active_offset_from_list_m = 0.0;  // the largest distance between their references
   // Derived from the list and the spheres whenever it is built or restored: per pair
   // sigma eps_uv A_uv / G, and per body an upper bound of its radiative conductance over T^3
   // (every listed pair and the substrate at G = 1), for the stability scan.
