@@ -368,16 +368,18 @@ void Simulation::Impl::evaluate_heat_flows() {
 // Q_i from its spheres' rows, the substrate's radiation to them, and convection, each sum in a
 // fixed order; returns how fast body i relaxes towards its neighbours (the sum of its
 // conductances over m_i c), for the stability scan.
+// kOneSphereEach: every body is one sphere, sphere i (the loop over a body's spheres compiles
+// away).
+template <bool kOneSphereEach>
 double Simulation::Impl::sum_body_heat(std::int64_t i) {
   thermal::ThermalState& h = *heat;
-  const thermal::HeatTables& tables = h.tables;
   const double temperature = bodies.temperature_k[i];
-  const double area_ratio = tables.area_ratio(bodies.population[i], bodies.shape[i]);
   double flow_w = 0.0;
   double conductance = 0.0;
   double substrate_w = 0.0;
-  const int first = bodies.first_sphere[i];
-  for (int s = first; s < first + bodies.sphere_count[i]; ++s) {
+  const int first = kOneSphereEach ? static_cast<int>(i) : bodies.first_sphere[i];
+  const int count = kOneSphereEach ? 1 : bodies.sphere_count[i];
+  for (int s = first; s < first + count; ++s) {
     if (h.settings.conduction) {
       for (std::int32_t slot = incidence.pair_first[s]; slot < incidence.pair_first[s + 1];
            ++slot) {
@@ -398,7 +400,7 @@ double Simulation::Impl::sum_body_heat(std::int64_t i) {
   if (h.settings.convection) {
     const Material& m = heat->tables.population_material[bodies.population[i]];
     const double r = bodies.equivalent_radius_m[i];
-    const double area = area_ratio * r * r;
+    const double area = h.tables.area_ratio(bodies.population[i], bodies.shape[i]) * r * r;
     convection_w = thermal::convected_w(m.convection_coefficient_w_per_m2_k, area,
                                         h.settings.ambient_temperature_k, temperature);
     conductance += m.convection_coefficient_w_per_m2_k * area;
@@ -428,6 +430,7 @@ void Simulation::Impl::heat_update(double step_s) {
   h.body_substrate_radiation_w.resize(n);
   h.body_convection_w.resize(n);
   if (h.settings.radiation) h.sphere_fourth_power_k4.resize(spheres.size());
+  const bool one_sphere_each = spheres.size() == n;  // every body has at least one
   auto flows = [&] {
     if (h.settings.radiation) {
       // Per sphere, so that the radiation pass reads one value per side instead of two in a
@@ -442,8 +445,13 @@ void Simulation::Impl::heat_update(double step_s) {
     const int chunks =
         parallel_chunks(team, n, [&](int chunk, std::int64_t begin, std::int64_t end) {
           double largest = 0.0;
-          for (std::int64_t i = begin; i < end; ++i)
-            largest = max_or_nan(largest, sum_body_heat(i));
+          if (one_sphere_each) {
+            for (std::int64_t i = begin; i < end; ++i)
+              largest = max_or_nan(largest, sum_body_heat<true>(i));
+          } else {
+            for (std::int64_t i = begin; i < end; ++i)
+              largest = max_or_nan(largest, sum_body_heat<false>(i));
+          }
           h.chunk_max_rate_per_s[chunk] = largest;
         });
     h.max_rate_per_s = 0.0;

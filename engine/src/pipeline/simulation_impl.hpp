@@ -206,6 +206,7 @@ struct Simulation::Impl {
   bool active_radiation_due(double moved_sq_m2) const;
   void select_active_radiation();
   void evaluate_heat_flows();
+  template <bool kOneSphereEach>
   double sum_body_heat(std::int64_t i);
   void book_heat(double step_s);
   double melting_temperature_k(std::int64_t i) const;
