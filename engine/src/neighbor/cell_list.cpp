@@ -110,6 +110,7 @@ void CellList::search_cells(const PairQuery& q, int first_cell, int end_cell,
 }
 
 void CellList::find_pairs(const PairQuery& q, SpherePairs& out) {
+  const std::size_t expected = out.size();  // the last search's count: a list changes slowly
   out.clear();
   const int n = static_cast<int>(q.radius_m.size());
   if (n == 0) return;
@@ -133,14 +134,15 @@ void CellList::find_pairs(const PairQuery& q, SpherePairs& out) {
     while (c < cells && cell_start_[c] < target) ++c;
     first_cell[chunk] = c;
   }
-  chunk_pairs_.resize(chunks);
-  for_each_chunk(chunks, [&](int chunk) {
-    search_cells(q, first_cell[chunk], first_cell[chunk + 1], chunk_pairs_[chunk]);
-  });
-  if (chunks == 1) {
-    std::swap(out, chunk_pairs_[0]);
+  if (chunks == 1) {  // straight into `out`, whose storage is warm from the last search
+    search_cells(q, 0, cells, out);
     return;
   }
+  chunk_pairs_.resize(chunks);
+  for_each_chunk(chunks, [&](int chunk) {
+    chunk_pairs_[chunk].reserve(expected / static_cast<std::size_t>(chunks) * 5 / 4);
+    search_cells(q, first_cell[chunk], first_cell[chunk + 1], chunk_pairs_[chunk]);
+  });
   std::vector<std::size_t> offset(chunks + 1, 0);
   for (int chunk = 0; chunk < chunks; ++chunk)
     offset[chunk + 1] = offset[chunk] + chunk_pairs_[chunk].size();

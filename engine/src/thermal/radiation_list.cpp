@@ -116,7 +116,8 @@ void RadiationList::order() {
   }
   // By lower index (a counting sort), then within each lower index by (higher, shift).
   const std::vector<std::int32_t> first = run_offsets(static_cast<std::size_t>(spheres), pairs.a);
-  std::vector<std::int32_t> sorted_pair(m);
+  scratch_order.resize(m);
+  std::vector<std::int32_t>& sorted_pair = scratch_order;
   std::vector<std::int32_t> next(first.begin(), first.end() - 1);
   for (std::size_t k = 0; k < m; ++k)
     sorted_pair[next[pairs.a[k]]++] = static_cast<std::int32_t>(k);
@@ -128,14 +129,14 @@ void RadiationList::order() {
     std::sort(sorted_pair.begin() + first[s], sorted_pair.begin() + first[s + 1],
               [&](std::int32_t x, std::int32_t y) { return key(x) < key(y); });
   }
-  neighbor::SpherePairs sorted;
+  neighbor::SpherePairs& sorted = scratch_pairs;
   sorted.resize(m);
   for (std::size_t k = 0; k < m; ++k) {
     sorted.a[k] = pairs.a[sorted_pair[k]];
     sorted.b[k] = pairs.b[sorted_pair[k]];
     sorted.shift_m[k] = pairs.shift_m[sorted_pair[k]];
   }
-  pairs = std::move(sorted);
+  std::swap(pairs, sorted);  // the old storage is the next order's scratch
 }
 
 void RadiationList::index(std::int64_t sphere_count) {

@@ -50,6 +50,10 @@ struct RadiationList {
   void index(std::int64_t sphere_count);
   std::size_t size() const { return pairs.size(); }
 
+  // Scratch of order(), kept so that each rebuild sorts into memory it has used before.
+  neighbor::SpherePairs scratch_pairs;
+  std::vector<std::int32_t> scratch_order;
+
   // Sphere s's share of `heat_into_lower_w` (per pair, the heat into its lower index, W): added
   // to `sum` partner by partner, in ascending order, in one loop whose exit is the only branch.
   double add_sphere_heat(std::int32_t s, const double* heat_into_lower_w, double sum) const {
