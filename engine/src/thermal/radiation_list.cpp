@@ -172,18 +172,14 @@ namespace {
 #if defined(POWDERDEM_AVX2)
 // Four pairs at a time from `begin`, lane by lane the scalar loop's operations in its order;
 // returns the first pair not done.
-POWDERDEM_AVX2 std::int64_t radiation_pair_heat_by_four(const RadiationList& list,
-                                                        const RadiationInputs& in,
-                                                        std::int64_t begin, std::int64_t end,
-                                                        double* __restrict heat_into_lower_w) {
-  const std::int32_t* __restrict lower = list.pairs.a.data();
-  const std::int32_t* __restrict higher = list.pairs.b.data();
-  const Vector3* __restrict shift = list.pairs.shift_m.data();
-  const double* __restrict position = in.sphere_position_m.data();
-  const double* __restrict fourth = in.sphere_fourth_power_k4.data();
-  const double* __restrict coefficient = in.pair_coefficient_w_per_k4.data();
-  const __m256d inverse = _mm256_set1_pd(1.0 / (in.reference_diameter_m * in.reference_diameter_m));
-  const __m256d limit = _mm256_set1_pd(in.cutoff_m * in.cutoff_m);
+POWDERDEM_AVX2 std::int64_t radiation_pair_heat_by_four(
+    const std::int32_t* __restrict lower, const std::int32_t* __restrict higher,
+    const Vector3* __restrict shift, const double* __restrict position,
+    const double* __restrict fourth, const double* __restrict coefficient,
+    const ShieldingTable& shielding, double inverse_d50_sq, double cutoff_sq, std::int64_t begin,
+    std::int64_t end, double* __restrict heat_into_lower_w) {
+  const __m256d inverse = _mm256_set1_pd(inverse_d50_sq);
+  const __m256d limit = _mm256_set1_pd(cutoff_sq);
   std::int64_t k = begin;
   for (; k + 3 < end; k += 4) {
     const double* a0 = position + 3 * lower[k];
@@ -213,7 +209,7 @@ POWDERDEM_AVX2 std::int64_t radiation_pair_heat_by_four(const RadiationList& lis
                                     fourth[lower[k + 1]], fourth[lower[k]]));
     const __m256d into_lower =
         _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(coefficient + k),
-                                    in.shielding.of_squared_distances(distance_sq, inverse)),
+                                    shielding.of_squared_distances(distance_sq, inverse)),
                       difference);
     _mm256_storeu_pd(heat_into_lower_w + k,
                      _mm256_and_pd(_mm256_cmp_pd(distance_sq, limit, _CMP_LT_OQ), into_lower));
@@ -238,7 +234,10 @@ void radiation_pair_heat(const RadiationList& list, const RadiationInputs& in, s
   const double cutoff_sq = in.cutoff_m * in.cutoff_m;
   std::int64_t k = begin;
 #if defined(POWDERDEM_AVX2)
-  if (avx2_available()) k = radiation_pair_heat_by_four(list, in, begin, end, heat_into_lower_w);
+  if (avx2_available()) {
+    k = radiation_pair_heat_by_four(lower, higher, shift, position, fourth, coefficient, shielding,
+                                    inverse_d50_sq, cutoff_sq, begin, end, heat_into_lower_w);
+  }
 #endif
 #if defined(__SSE2__)
   // Two pairs at a time, each lane the scalar loop's operations in its order (the same bits):
