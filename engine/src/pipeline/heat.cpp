@@ -431,6 +431,13 @@ void Simulation::Impl::heat_update(double step_s) {
   h.body_convection_w.resize(n);
   if (h.settings.radiation) h.sphere_fourth_power_k4.resize(spheres.size());
   const bool one_sphere_each = spheres.size() == n;  // every body has at least one
+  // The first flows also take each body one whole step ahead, into a scratch vector, with the
+  // first body that reaches its melting temperature (each chunk's first, the earliest chunk's
+  // winning: the same body for any thread count): when the stability scan then asks for no
+  // sub-steps, that is the update, without another pass over the bodies.
+  h.one_step_temperature_k.resize(n);
+  h.chunk_first_melted.assign(static_cast<std::size_t>(chunk_count(team, n)), n);
+  bool whole_step = true;
   auto flows = [&] {
     if (h.settings.radiation) {
       // Per sphere, so that the radiation pass reads one value per side instead of two in a
@@ -453,6 +460,9 @@ void Simulation::Impl::heat_update(double step_s) {
               largest = max_or_nan(largest, sum_body_heat<false>(i));
           }
           h.chunk_max_rate_per_s[chunk] = largest;
+          if (whole_step)
+            h.chunk_first_melted[chunk] =
+                advance_bodies(step_s, begin, end, h.one_step_temperature_k);
         });
     h.max_rate_per_s = 0.0;
     for (int chunk = 0; chunk < chunks; ++chunk)
@@ -475,22 +485,21 @@ void Simulation::Impl::heat_update(double step_s) {
   }
   const auto parts = static_cast<std::int64_t>(needed);
   const double part_s = step_s / static_cast<double>(parts);
-  // The last part also finds the first body at its melting temperature (each chunk's first, the
-  // earliest chunk's winning): the same body for any thread count.
-  h.chunk_first_melted.assign(static_cast<std::size_t>(chunk_count(team, n)), n);
-  for (std::int64_t part = 0; part < parts; ++part) {
-    if (part > 0) flows();
-    const bool last = part + 1 == parts;
-    parallel_chunks(team, n, [&](int chunk, std::int64_t begin, std::int64_t end) {
-      std::int64_t first_melted = n;
-      for (std::int64_t i = begin; i < end; ++i) {
-        bodies.temperature_k[i] += part_s * h.body_heat_w[i] / body_heat_capacity_j_per_k(i);
-        if (last && first_melted == n && !(bodies.temperature_k[i] < melting_temperature_k(i)))
-          first_melted = i;
-      }
-      h.chunk_first_melted[chunk] = first_melted;
-    });
-    book_heat(part_s);
+  whole_step = false;
+  if (parts == 1) {
+    bodies.temperature_k.swap(h.one_step_temperature_k);
+    book_heat(step_s);
+  } else {
+    for (std::int64_t part = 0; part < parts; ++part) {
+      if (part > 0) flows();
+      // The last part finds the first molten body anew.
+      const bool last = part + 1 == parts;
+      parallel_chunks(team, n, [&](int chunk, std::int64_t begin, std::int64_t end) {
+        const std::int64_t first_melted = advance_bodies(part_s, begin, end, bodies.temperature_k);
+        if (last) h.chunk_first_melted[chunk] = first_melted;
+      });
+      book_heat(part_s);
+    }
   }
   ++h.updates;
   h.substeps += parts - 1;
@@ -528,6 +537,19 @@ void Simulation::Impl::book_heat(double step_s) {
     for (Eigen::Index i = 0; i < bodies.size(); ++i) convected += h.body_convection_w[i];
     h.books.ambient_heat_in_j += step_s * convected;
   }
+}
+
+// T_i + dt Q_i / (m_i c) for bodies [begin, end), into `to` (which may be the temperatures
+// themselves); returns the first of them at or past its melting temperature, or the body count.
+std::int64_t Simulation::Impl::advance_bodies(double step_s, std::int64_t begin, std::int64_t end,
+                                              Eigen::VectorXd& to) {
+  const thermal::ThermalState& h = *heat;
+  std::int64_t first_melted = bodies.size();
+  for (std::int64_t i = begin; i < end; ++i) {
+    to[i] = bodies.temperature_k[i] + step_s * h.body_heat_w[i] / body_heat_capacity_j_per_k(i);
+    if (first_melted == bodies.size() && !(to[i] < melting_temperature_k(i))) first_melted = i;
+  }
+  return first_melted;
 }
 
 double Simulation::Impl::melting_temperature_k(std::int64_t i) const {

@@ -209,6 +209,8 @@ struct Simulation::Impl {
   template <bool kOneSphereEach>
   double sum_body_heat(std::int64_t i);
   void book_heat(double step_s);
+  std::int64_t advance_bodies(double step_s, std::int64_t begin, std::int64_t end,
+                              Eigen::VectorXd& to);
   double melting_temperature_k(std::int64_t i) const;
   [[noreturn]] void fail_melted(std::int64_t i);
   // frozen mechanics

@@ -99,6 +99,7 @@ struct ThermalState {
   double max_rate_per_s = 0.0;  // largest (sum of conductances) / (m c) of the last update
   std::vector<double> chunk_max_rate_per_s;      // scratch: each chunk's largest
   std::vector<std::int64_t> chunk_first_melted;  // scratch: each chunk's first molten body
+  Eigen::VectorXd one_step_temperature_k;        // scratch: the bodies a whole update ahead
   double hottest_k = 0.0;       // of the bodies and the walls, at the last update
   std::int64_t updated_through_step = 0;  // temperatures are those at the end of this step
   std::int64_t updates = 0;
