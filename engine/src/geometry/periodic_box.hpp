@@ -36,10 +36,6 @@ class PeriodicBox {
   Vector3 image_shift(const Vector3& separation) const {
     return Vector3(image_shift_along(0, separation.x()), image_shift_along(1, separation.y()), 0.0);
   }
-  double image_shift_along(int axis, double separation) const {
-    return periodic_[axis] ? -length_[axis] * round_without_a_call(separation / length_[axis])
-                           : 0.0;
-  }
 
   // Brings a position back into [lower, upper) along the periodic axes.
   void wrap(Eigen::Ref<Vector3> position) const {
@@ -52,6 +48,11 @@ class PeriodicBox {
   }
 
  private:
+  double image_shift_along(int axis, double separation) const {
+    return periodic_[axis] ? -length_[axis] * round_without_a_call(separation / length_[axis])
+                           : 0.0;
+  }
+
   Vector3 lower_ = Vector3::Zero();
   Vector3 length_ = Vector3::Ones();
   bool periodic_[3] = {false, false, false};

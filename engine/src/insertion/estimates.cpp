@@ -139,10 +139,11 @@ double estimated_memory_bytes(const SceneSize& size) {
   constexpr double kInsertionCellBytes = 24.0;
   // The cell starts and the per-thread counts of the binning, for up to 16 threads.
   constexpr double kNeighbourCellBytes = 4.0 * (1.0 + 16.0);
-  // Radiation pairs, 16 a sphere at 80 bytes: a dense bed has 7.8 a sphere, each 44 bytes in the
-  // list (indices, shift, coefficient) and, for the seven in ten that are active, 56 more (its
-  // copy, source, flow and run entry), besides the sorting scratch of a build and the cell list.
-  // Per contact pair two slot flows and two conductances; per body six doubles.
+  // Radiation pairs, 16 a sphere at 80 bytes: a dense bed has 7.8 a sphere, each 80 bytes in the
+  // list (indices, shift and coefficient, 44, and the sorting scratch the list keeps, 36) and,
+  // for the seven in ten that are active, 60 more (its copy, source, coefficient, flow and two
+  // run entries), besides the cell list. Per contact pair two slot flows and two conductances;
+  // per body five doubles and per sphere two.
   constexpr double kRadiationPairsPerSphere = 16.0;
   constexpr double kRadiationPairBytes = 80.0;
   const double pairs = size.spheres * size.pairs_per_sphere;
@@ -150,7 +151,7 @@ double estimated_memory_bytes(const SceneSize& size) {
                        size.neighbour_grid_cells * kNeighbourCellBytes * (size.heat ? 2.0 : 1.0);
   const double heat_bytes = size.heat
                                 ? size.spheres * kRadiationPairsPerSphere * kRadiationPairBytes +
-                                      pairs * 32.0 + size.bodies * 48.0
+                                      pairs * 32.0 + size.bodies * 40.0 + size.spheres * 16.0
                                 : 0.0;
   return size.bodies * kBodyBytes + size.spheres * kSphereBytes + pairs * kPairBytes +
          size.material_pairs * kMaterialPairBytes + grids + heat_bytes;

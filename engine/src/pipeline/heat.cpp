@@ -181,10 +181,9 @@ bool Simulation::Impl::active_radiation_due(double moved_sq_m2) const {
 
 void Simulation::Impl::select_active_radiation() {
   thermal::ThermalState& h = *heat;
-  h.active_radiation.select(
-      h.radiation, spheres.position_m,
-      radiation_cutoff_m() + thermal::kActiveSkinDiameters * h.settings.reference_diameter_m,
-      h.active_source_pair);
+  const double reach =
+      radiation_cutoff_m() + thermal::kActiveSkinDiameters * h.settings.reference_diameter_m;
+  h.active_radiation.select(h.radiation, spheres.position_m, reach, h.active_source_pair);
   // How far the list's reference lies from this one: a bound on the spheres' moves since the
   // list was built, for radiation_list_due.
   h.active_offset_from_list_m = std::sqrt(largest_move_sq_m2(h.radiation.reference_position_m));
@@ -198,8 +197,6 @@ void Simulation::Impl::select_active_radiation() {
   h.sphere_substrate_radiation_w.setZero(spheres.size());
   if (h.substrate_wall >= 0) {
     const Wall& substrate = walls[h.substrate_wall];
-    const double reach =
-        radiation_cutoff_m() + thermal::kActiveSkinDiameters * h.settings.reference_diameter_m;
     for (Eigen::Index s = 0; s < spheres.size(); ++s) {
       if (wall_proximity(substrate, spheres.position_m.col(s)).distance < reach)
         h.substrate_candidates.push_back(static_cast<std::int32_t>(s));
@@ -275,13 +272,13 @@ void Simulation::Impl::evaluate_heat_flows() {
   const bool conduction = h.settings.conduction;
   const bool radiation = h.settings.radiation;
   const double d50 = h.settings.reference_diameter_m;
-  const double substrate_cutoff = h.settings.radiation_cutoff_diameters * d50;
+  const double cutoff = radiation_cutoff_m();
   const thermal::RadiationInputs radiation_inputs{spheres.position_m,
                                                   h.sphere_fourth_power_k4,
                                                   h.active_coefficient_w_per_k4,
                                                   h.shielding,
                                                   d50,
-                                                  radiation_cutoff_m()};
+                                                  cutoff};
   // Every slot is written below, zeros for contacts and pairs that exchange nothing: clearing
   // the arrays first would cost a pass over memory as large as the lists.
   if (conduction) {
@@ -358,7 +355,7 @@ void Simulation::Impl::evaluate_heat_flows() {
             const double emissivity = tables.emissivity(substrate.material, spheres.material[s]);
             h.sphere_substrate_radiation_w[s] = value_where_below(
                 thermal::radiated_w(emissivity, area, substrate.temperature_k, temperature[owner]),
-                height, substrate_cutoff);
+                height, cutoff);
           },
           chunk_range(substrate_count, chunk, chunks));
     }

@@ -140,14 +140,8 @@ void RadiationList::order() {
 }
 
 void RadiationList::index(std::int64_t sphere_count) {
-  const auto n = static_cast<std::size_t>(sphere_count);
   const std::size_t m = pairs.size();
-  first_of_sphere.assign(n + 1, 0);
-  for (std::size_t k = 0; k < m; ++k) {
-    ++first_of_sphere[pairs.a[k] + 1];
-    ++first_of_sphere[pairs.b[k] + 1];
-  }
-  for (std::size_t s = 0; s < n; ++s) first_of_sphere[s + 1] += first_of_sphere[s];
+  first_of_sphere = neighbor::incidence_offsets(sphere_count, pairs);
   // Walking the pairs in order twice: first each sphere's partners below it (the pairs where it
   // is the higher index, by ascending lower index), then those above it (by ascending higher).
   its_pairs.resize(2 * m);
