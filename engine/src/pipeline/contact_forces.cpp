@@ -28,11 +28,13 @@ void Simulation::Impl::contact_pass_with() {
   // The scatter wherever the pass runs on one thread anyway (a team of one, or too few contacts
   // to split): the same sums without storing and re-reading the loads.
   pair_loads_in_spheres = chunks == 1;
+  pair_scans.assign(static_cast<std::size_t>(chunks), OverlapScan{});
   if (pair_loads_in_spheres) {
     spheres.force_n.setZero();
     spheres.torque_n_m.setZero();
     evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts,
-                           SphereSums{pair_results, spheres.force_n, spheres.torque_n_m}, 1);
+                           SphereSums{pair_results, spheres.force_n, spheres.torque_n_m},
+                           pair_scans);
     slot_loads_current = false;
   } else {
     // The slots hold zeros for every pair not touching; after serial steps, which leave them
@@ -43,19 +45,17 @@ void Simulation::Impl::contact_pass_with() {
       slot_loads_current = true;
     }
     evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts, SlotLoads{incidence, pair_results},
-                           chunks);
+                           pair_scans);
   }
 }
 
 // The loads onto spheres and bodies, each body then given its second half kick when
-// `then_kick`, and the pairs' diagnostics scanned: one parallel region.
+// `then_kick` (one parallel region), and the diagnostics summed from the pass's scans.
 void Simulation::Impl::reduce_contacts(bool then_kick) {
   const ContactLoads loads{incidence, pair_results, wall_results, pair_loads_in_spheres};
   const std::int64_t body_count = bodies.size();
-  const auto pair_count = static_cast<std::int64_t>(pairs.size());
-  const int chunks = chunk_count(team, std::max(body_count, pair_count));
+  const int chunks = chunk_count(team, body_count);
   const double half_dt_s = 0.5 * dt_s;
-  pair_scans.assign(static_cast<std::size_t>(chunks), OverlapScan{});
   for_each_chunk(chunks, [&](int chunk) {
     const IndexRange bodies_range = chunk_range(body_count, chunk, chunks);
     for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i)
@@ -64,8 +64,6 @@ void Simulation::Impl::reduce_contacts(bool then_kick) {
       for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i)
         half_kick_body(bodies, half_dt_s, i);
     }
-    pair_scans[chunk] = scan_pair_overlaps(pairs, pair_results, spheres.radius_m,
-                                           chunk_range(pair_count, chunk, chunks));
   });
   contacts =
       summarise_contacts(pair_scans, wall_candidates, wall_results, spheres.radius_m, walls.size());

@@ -6,8 +6,10 @@
 // per body. On one thread the pair loads may instead be added straight onto the spheres
 // (SphereSums), in the order the reductions would add them.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -65,6 +67,34 @@ struct ContactResults {
     contact_radius_m[k] = 0.0;
     overlap_m[k] = 0.0;
     touching[k] = 0;
+  }
+};
+
+// Contact count and largest overlap (relative to the smaller radius) of a run of contacts; the
+// first contact in list order to reach the maximum wins.
+struct OverlapScan {
+  std::int64_t count = 0;
+  double max_ratio = 0.0;
+  std::int64_t max_sphere = -1;
+
+  void note(double overlap_m, double smaller_radius_m, std::int64_t sphere) {
+    ++count;
+    consider(overlap_m, smaller_radius_m, sphere);
+  }
+  void consider(double overlap_m, double smaller_radius_m, std::int64_t sphere) {
+    const double ratio = overlap_m / smaller_radius_m;
+    if (ratio > max_ratio) {
+      max_ratio = ratio;
+      max_sphere = sphere;
+    }
+  }
+  // `later` covers contacts after this scan's: it wins only with a strictly larger overlap.
+  void append(const OverlapScan& later) {
+    count += later.count;
+    if (later.max_ratio > max_ratio) {
+      max_ratio = later.max_ratio;
+      max_sphere = later.max_sphere;
+    }
   }
 };
 
@@ -138,11 +168,13 @@ struct SphereSums {
 
 namespace contact_pass {
 
-// `rolling`: the list's rolling springs (laws with rolling resistance only; else null).
+// `rolling`: the list's rolling springs (laws with rolling resistance only; else null). A pair
+// that touches is noted in `scan`.
 template <class Law, class Loads>
 POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::SpherePairs& pairs,
                                      contact::ContactHistory& h, contact::RollingHistory* rolling,
-                                     ContactResults& out, Loads& loads, std::int64_t k) {
+                                     ContactResults& out, Loads& loads, OverlapScan& scan,
+                                     std::int64_t k) {
   if constexpr (Law::rolling) rolling += k;
   const int a = pairs.a[k];
   const int b = pairs.b[k];
@@ -195,6 +227,7 @@ POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::Sp
   out.contact_radius_m[k] = result.contact_radius_m;
   out.overlap_m[k] = overlap;
   out.touching[k] = 1;
+  scan.note(overlap, std::min(ra, rb), a);
 }
 
 template <class Law>
@@ -259,19 +292,23 @@ struct WallContacts {
 
 // The contact pass over pairs and wall candidates, split into `chunks` (one thread each, in one
 // parallel region): each chunk evaluates its share of the pairs, then its share of the walls.
-// SphereSums needs one chunk.
+// Chunk c's pairs touching are counted in `pair_scans[c]` (the chunks' ranges follow the list's
+// order, so appending the scans gives the scan of the whole list). SphereSums needs one chunk.
 template <class Law, class Loads>
 void evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
-                       const WallContacts& walls, Loads loads, int chunks) {
+                       const WallContacts& walls, Loads loads, std::span<OverlapScan> pair_scans) {
+  const int chunks = static_cast<int>(pair_scans.size());
   const auto pair_count = static_cast<std::int64_t>(pairs.pairs.size());
   const auto wall_count = static_cast<std::int64_t>(walls.candidates.size());
   for_each_chunk(chunks, [&](int chunk) {
+    OverlapScan scan;
     run_range(
         [&](std::int64_t k) POWDERDEM_LOOP_BODY {
           contact_pass::pair<Law>(in, pairs.pairs, pairs.history[k], pairs.rolling, pairs.results,
-                                  loads, k);
+                                  loads, scan, k);
         },
         chunk_range(pair_count, chunk, chunks));
+    pair_scans[chunk] = scan;
     run_range(
         [&](std::int64_t k) POWDERDEM_LOOP_BODY {
           contact_pass::wall<Law>(in, walls.candidates, walls.walls, walls.history[k],

@@ -18,21 +18,6 @@ void Incidence::build(std::int64_t sphere_count, const neighbor::SpherePairs& pa
   for (std::size_t s = 0; s < n; ++s) wall_first[s + 1] += wall_first[s];
 }
 
-OverlapScan scan_pair_overlaps(const neighbor::SpherePairs& pairs,
-                               const ContactResults& pair_results,
-                               const Eigen::VectorXd& sphere_radius_m, IndexRange range) {
-  // Without a branch on `touching`: a pair that does not touch has overlap 0, which never beats
-  // the running maximum (it starts at 0 and only a strictly larger ratio replaces it).
-  OverlapScan scan;
-  for (std::int64_t k = range.begin; k < range.end; ++k) {
-    const int a = pairs.a[k];
-    scan.count += pair_results.touching[k];
-    scan.consider(pair_results.overlap_m[k],
-                  std::min(sphere_radius_m[a], sphere_radius_m[pairs.b[k]]), a);
-  }
-  return scan;
-}
-
 ContactSummary summarise_contacts(std::span<const OverlapScan> pair_scans,
                                   const WallCandidates& walls, const ContactResults& wall_results,
                                   const Eigen::VectorXd& sphere_radius_m, std::size_t wall_count) {

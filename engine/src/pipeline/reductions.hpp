@@ -66,38 +66,6 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
   bodies.torque_n_m.col(i) = body_torque;
 }
 
-// Contact count and largest overlap (relative to the smaller radius) of a run of contacts; the
-// first contact in list order to reach the maximum wins.
-struct OverlapScan {
-  std::int64_t count = 0;
-  double max_ratio = 0.0;
-  std::int64_t max_sphere = -1;
-
-  void note(double overlap_m, double smaller_radius_m, std::int64_t sphere) {
-    ++count;
-    consider(overlap_m, smaller_radius_m, sphere);
-  }
-  void consider(double overlap_m, double smaller_radius_m, std::int64_t sphere) {
-    const double ratio = overlap_m / smaller_radius_m;
-    if (ratio > max_ratio) {
-      max_ratio = ratio;
-      max_sphere = sphere;
-    }
-  }
-  // `later` covers contacts after this scan's: it wins only with a strictly larger overlap.
-  void append(const OverlapScan& later) {
-    count += later.count;
-    if (later.max_ratio > max_ratio) {
-      max_ratio = later.max_ratio;
-      max_sphere = later.max_sphere;
-    }
-  }
-};
-
-OverlapScan scan_pair_overlaps(const neighbor::SpherePairs& pairs,
-                               const ContactResults& pair_results,
-                               const Eigen::VectorXd& sphere_radius_m, IndexRange range);
-
 struct ContactSummary {
   std::int64_t contact_count = 0;        // sphere-sphere and sphere-wall contacts touching
   double max_overlap_ratio = 0.0;        // overlap / smaller radius

@@ -89,7 +89,7 @@ struct Simulation::Impl {
   };
   std::vector<MotionScan> motion_scans;
   MotionScan motion{0, 0.0};
-  std::vector<OverlapScan> pair_scans;  // the reductions' per-chunk scans
+  std::vector<OverlapScan> pair_scans;  // the contact pass's, one a chunk
   double reference_blade_x_m = 0.0;
   bool lists_stale = true;
   std::int64_t body_order = 0;  // counts re-orderings (and removals) of the bodies
