@@ -56,15 +56,22 @@ void Simulation::Impl::reduce_contacts(bool then_kick) {
   const std::int64_t body_count = bodies.size();
   const int chunks = chunk_count(team, body_count);
   const double half_dt_s = 0.5 * dt_s;
-  for_each_chunk(chunks, [&](int chunk) {
-    const IndexRange bodies_range = chunk_range(body_count, chunk, chunks);
-    for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i)
-      reduce_onto_body(loads, config.gravity_m_per_s2, spheres, bodies, i);
-    if (then_kick) {
+  auto reduce = [&]<bool kOneSphereEach>() {
+    for_each_chunk(chunks, [&](int chunk) {
+      const IndexRange bodies_range = chunk_range(body_count, chunk, chunks);
       for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i)
-        half_kick_body(bodies, half_dt_s, i);
-    }
-  });
+        reduce_onto_body<kOneSphereEach>(loads, config.gravity_m_per_s2, spheres, bodies, i);
+      if (then_kick) {
+        for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i)
+          half_kick_body(bodies, half_dt_s, i);
+      }
+    });
+  };
+  if (spheres.size() == body_count) {
+    reduce.template operator()<true>();
+  } else {
+    reduce.template operator()<false>();
+  }
   contacts =
       summarise_contacts(pair_scans, wall_candidates, wall_results, spheres.radius_m, walls.size());
 }

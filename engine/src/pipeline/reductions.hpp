@@ -32,14 +32,18 @@ struct ContactLoads {
 
 // Force and torque on each sphere of body i, summed over its row of the incidence list (stored in
 // the sphere arrays), then onto the body with gravity: torques about the body's centre.
+// kOneSphereEach: every body is one sphere, sphere i (the loop over a body's spheres compiles
+// away).
+template <bool kOneSphereEach>
 POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
                                                  const Vector3& gravity_m_per_s2,
                                                  SphereArrays& spheres, BodyArrays& bodies,
                                                  std::int64_t i) {
   Vector3 body_force = bodies.mass_kg[i] * gravity_m_per_s2;
   Vector3 body_torque = Vector3::Zero();
-  const int first = bodies.first_sphere[i];
-  for (int s = first; s < first + bodies.sphere_count[i]; ++s) {
+  const int first = kOneSphereEach ? static_cast<int>(i) : bodies.first_sphere[i];
+  const int count = kOneSphereEach ? 1 : bodies.sphere_count[i];
+  for (int s = first; s < first + count; ++s) {
     Vector3 force = Vector3::Zero();
     Vector3 torque = Vector3::Zero();
     if (loads.pair_loads_summed) {
