@@ -44,15 +44,17 @@ void Simulation::Impl::contact_pass_with() {
       pair_results.torque_n_m.setZero();
       slot_loads_current = true;
     }
-    evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts, SlotLoads{incidence, pair_results},
-                           pair_scans);
+    if (chunk_sums.chunks != chunks) chunk_sums.sort_spheres(spheres.size(), pairs, chunks);
+    evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts,
+                           SlotLoads{incidence, pair_results, chunk_sums}, pair_scans);
   }
 }
 
 // The loads onto spheres and bodies, each body then given its second half kick when
 // `then_kick` (one parallel region), and the diagnostics summed from the pass's scans.
 void Simulation::Impl::reduce_contacts(bool then_kick) {
-  const ContactLoads loads{incidence, pair_results, wall_results, pair_loads_in_spheres};
+  const ContactLoads loads{incidence, pair_results, wall_results, pair_loads_in_spheres,
+                           chunk_sums};
   const std::int64_t body_count = bodies.size();
   const int chunks = chunk_count(team, body_count);
   const double half_dt_s = 0.5 * dt_s;

@@ -173,6 +173,7 @@ void Simulation::Impl::lists_rebuilt() {
   slot_loads_current = true;
   wall_results.resize(wall_count, wall_count);
   incidence.build(spheres.size(), pairs, wall_candidates.sphere);
+  chunk_sums.chunks = 0;
 }
 
 }  // namespace powderdem

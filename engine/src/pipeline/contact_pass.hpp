@@ -120,25 +120,51 @@ struct WallCandidates {
   std::size_t size() const { return sphere.size(); }
 };
 
-// Where a pair's loads go. Into its incidence slots (SlotLoads), which any number of threads can
-// fill; or, on one thread, straight onto the two spheres' sums (SphereSums) as the pairs are
-// evaluated in ascending k: the additions the reduction of the slots would make, in the same
-// order, without storing and reading the loads back.
+// The pair loads of the spheres whose listed pairs all fall in one chunk of a parallel pass: that
+// chunk alone adds them, in ascending k, onto the sphere's sums here, the additions the serial
+// scatter makes. Only the other spheres' loads go through incidence slots: on two threads those
+// near the plane where the list is split, 12 % of the settled bench-settle-5k and -20k beds. The
+// sums are zeros between passes: the reductions take them and clear them.
+struct ChunkSums {
+  std::vector<std::uint8_t> in_one_chunk;  // per sphere
+  Eigen::Matrix3Xd force_n;
+  Eigen::Matrix3Xd torque_n_m;
+  int chunks = 0;  // the pass's chunk count the spheres were sorted for; 0: not yet
+
+  void sort_spheres(std::int64_t sphere_count, const neighbor::SpherePairs& pairs, int pass_chunks);
+};
+
+// Where a pair's loads go. Into its incidence slots, or onto the ChunkSums of a sphere that
+// has them (SlotLoads), on any number of threads; or, on one thread, straight onto the two
+// spheres' sums (SphereSums) as the pairs are evaluated in ascending k: the additions the
+// reduction of the slots would make, in the same order, without storing and reading the loads
+// back.
 struct SlotLoads {
   static constexpr bool kSerial = false;
   const Incidence& incidence;
   ContactResults& out;
+  ChunkSums& sums;
 
-  POWDERDEM_LOOP_BODY void add(std::int64_t k, int, int, const Vector3& force_on_b,
+  POWDERDEM_LOOP_BODY void add(std::int64_t k, int a, int b, const Vector3& force_on_b,
                                const Vector3& torque_on_a, const Vector3& torque_on_b) {
-    const Eigen::Index slot_a = incidence.slot_of_a[k];
-    const Eigen::Index slot_b = incidence.slot_of_b[k];
-    // -F and -(a x F): the reduction then adds exactly what subtracting F and a x F from a's
-    // sums would.
-    out.force_n.col(slot_a) = -force_on_b;
-    out.torque_n_m.col(slot_a) = -torque_on_a;
-    out.force_n.col(slot_b) = force_on_b;
-    out.torque_n_m.col(slot_b) = torque_on_b;
+    if (sums.in_one_chunk[a]) {
+      sums.force_n.col(a) -= force_on_b;
+      sums.torque_n_m.col(a) -= torque_on_a;
+    } else {
+      // -F and -(a x F): the reduction then adds exactly what subtracting F and a x F from a's
+      // sums would.
+      const Eigen::Index slot_a = incidence.slot_of_a[k];
+      out.force_n.col(slot_a) = -force_on_b;
+      out.torque_n_m.col(slot_a) = -torque_on_a;
+    }
+    if (sums.in_one_chunk[b]) {
+      sums.force_n.col(b) += force_on_b;
+      sums.torque_n_m.col(b) += torque_on_b;
+    } else {
+      const Eigen::Index slot_b = incidence.slot_of_b[k];
+      out.force_n.col(slot_b) = force_on_b;
+      out.torque_n_m.col(slot_b) = torque_on_b;
+    }
   }
   POWDERDEM_LOOP_BODY void clear(std::int64_t k) {
     out.clear(k, incidence.slot_of_a[k], incidence.slot_of_b[k]);

@@ -22,12 +22,15 @@
 namespace powderdem {
 
 // Where the loads of the contact pass are. `pair_loads_summed`: the pass already added the pair
-// loads to the sphere arrays (SphereSums, one thread), so only the walls remain.
+// loads to the sphere arrays (SphereSums, one thread), so only the walls remain. Else they are in
+// `chunk_sums` for the spheres it has (taken, and cleared for the next pass) and in the
+// incidence slots for the others.
 struct ContactLoads {
   const Incidence& incidence;
   const ContactResults& pairs;
   const ContactResults& walls;
   bool pair_loads_summed;
+  ChunkSums& chunk_sums;
 };
 
 // Force and torque on each sphere of body i, summed over its row of the incidence list (stored in
@@ -49,6 +52,11 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
     if (loads.pair_loads_summed) {
       force = spheres.force_n.col(s);
       torque = spheres.torque_n_m.col(s);
+    } else if (loads.chunk_sums.in_one_chunk[s]) {
+      force = loads.chunk_sums.force_n.col(s);
+      torque = loads.chunk_sums.torque_n_m.col(s);
+      loads.chunk_sums.force_n.col(s).setZero();
+      loads.chunk_sums.torque_n_m.col(s).setZero();
     } else {
       for (std::int32_t slot = loads.incidence.pair_first[s];
            slot < loads.incidence.pair_first[s + 1]; ++slot) {

@@ -78,6 +78,7 @@ struct Simulation::Impl {
   std::vector<contact::RollingHistory> wall_rolling;  // likewise
   ContactResults wall_results;
   Incidence incidence;
+  ChunkSums chunk_sums;  // sorted again after each rebuild, for the pass's chunk count
   bool pair_loads_in_spheres = false;  // the last pass scattered them (SphereSums), not into slots
   bool slot_loads_current = true;  // the slots hold the last pass's loads (false after a scatter)
   Eigen::Matrix3Xd reference_position_m;  // sphere positions at the last rebuild
