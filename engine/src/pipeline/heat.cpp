@@ -290,6 +290,14 @@ void Simulation::Impl::evaluate_heat_flows() {
   const Eigen::VectorXd& temperature = bodies.temperature_k;
   const int chunks =
       chunk_count(team, std::max({pair_count, wall_count, radiation_count, substrate_count}));
+  const bool sphere_sums = conduction && spheres.size() == bodies.size();
+  if (sphere_sums) {
+    if (chunk_sums.chunks != chunks) chunk_sums.sort_spheres(spheres.size(), pairs, chunks);
+    if (h.sphere_conduction_heat_w.size() != spheres.size()) {
+      h.sphere_conduction_heat_w.setZero(spheres.size());
+      h.sphere_conductance_w_per_k.setZero(spheres.size());
+    }
+  }
   for_each_chunk(chunks, [&](int chunk) {
     if (conduction) {
       run_range(
@@ -311,10 +319,20 @@ void Simulation::Impl::evaluate_heat_flows() {
                                 tables.conductivity(spheres.material[a], spheres.material[b]),
                                 pair_results.contact_radius_m[k], distance));
             const double into_a = conductance * (temperature[ob] - temperature[oa]);
-            h.pair_slot_heat_w[slot_a] = into_a;
-            h.pair_slot_heat_w[slot_b] = -into_a;
-            h.pair_slot_conductance_w_per_k[slot_a] = conductance;
-            h.pair_slot_conductance_w_per_k[slot_b] = conductance;
+            if (sphere_sums && chunk_sums.in_one_chunk[a]) {
+              h.sphere_conduction_heat_w[a] += into_a;
+              h.sphere_conductance_w_per_k[a] += conductance;
+            } else {
+              h.pair_slot_heat_w[slot_a] = into_a;
+              h.pair_slot_conductance_w_per_k[slot_a] = conductance;
+            }
+            if (sphere_sums && chunk_sums.in_one_chunk[b]) {
+              h.sphere_conduction_heat_w[b] -= into_a;
+              h.sphere_conductance_w_per_k[b] += conductance;
+            } else {
+              h.pair_slot_heat_w[slot_b] = -into_a;
+              h.pair_slot_conductance_w_per_k[slot_b] = conductance;
+            }
           },
           chunk_range(pair_count, chunk, chunks));
       run_range(
@@ -378,10 +396,17 @@ double Simulation::Impl::sum_body_heat(std::int64_t i) {
   const int count = kOneSphereEach ? 1 : bodies.sphere_count[i];
   for (int s = first; s < first + count; ++s) {
     if (h.settings.conduction) {
-      for (std::int32_t slot = incidence.pair_first[s]; slot < incidence.pair_first[s + 1];
-           ++slot) {
-        flow_w += h.pair_slot_heat_w[slot];
-        conductance += h.pair_slot_conductance_w_per_k[slot];
+      if (kOneSphereEach && chunk_sums.in_one_chunk[s]) {
+        flow_w = h.sphere_conduction_heat_w[s];  // the slots' sum from 0: the same additions
+        conductance = h.sphere_conductance_w_per_k[s];
+        h.sphere_conduction_heat_w[s] = 0.0;
+        h.sphere_conductance_w_per_k[s] = 0.0;
+      } else {
+        for (std::int32_t slot = incidence.pair_first[s]; slot < incidence.pair_first[s + 1];
+             ++slot) {
+          flow_w += h.pair_slot_heat_w[slot];
+          conductance += h.pair_slot_conductance_w_per_k[slot];
+        }
       }
       for (std::int32_t k = incidence.wall_first[s]; k < incidence.wall_first[s + 1]; ++k) {
         flow_w += h.wall_contact_heat_w[k];

@@ -91,6 +91,12 @@ struct ThermalState {
   Eigen::VectorXd wall_contact_heat_w;
   Eigen::VectorXd radiation_pair_heat_w;
   Eigen::VectorXd pair_slot_conductance_w_per_k;
+  // In scenes where every body is one sphere, for each sphere whose contact pairs all fall in one
+  // chunk of the flows' region (ChunkSums::in_one_chunk), its conduction heat and conductances
+  // instead of slots: that chunk adds them in ascending k, the sum the slots would give. Zeros
+  // between updates: the per-body sums take them and clear them.
+  Eigen::VectorXd sphere_conduction_heat_w;
+  Eigen::VectorXd sphere_conductance_w_per_k;
   Eigen::VectorXd sphere_fourth_power_k4;  // T_i^4 of each sphere's body, once per update
   Eigen::VectorXd sphere_substrate_radiation_w;  // from the substrate into each sphere
   Eigen::VectorXd body_heat_w;

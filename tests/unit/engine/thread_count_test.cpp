@@ -76,12 +76,24 @@ TEST(ThreadCount, OneAndTwoThreadsGiveTheSameBits) {
   }
 }
 
-// A server may change a run's thread count between any two steps.
+// Three chunks: the middle one's spheres near both of its ends meet pairs of the other chunks
+// (the contact pass adds the loads of a sphere whose pairs all fall in one chunk straight onto
+// its sums, the others' through slots).
+TEST(ThreadCount, ThreeThreadsGiveTheSameBitsAsOne) {
+  const Outcome one = run_on(1);
+  const Outcome three = run_on(3);
+  EXPECT_TRUE(test::identical_fields(one.bodies, three.bodies));
+  EXPECT_TRUE(test::identical_fields(one.spheres, three.spheres));
+  EXPECT_EQ(one.diagnostics.max_overlap_ratio, three.diagnostics.max_overlap_ratio);
+}
+
+// A server may change a run's thread count between any two steps, also between list rebuilds.
 TEST(ThreadCount, ChangingTheCountBetweenStepsChangesNothing) {
   const Outcome steady = run_on(1);
   Simulation sim(jostling_bed());
-  for (std::int64_t done = 0; done < kSteps; done += kSteps / 8) {
-    sim.set_threads(done % (kSteps / 4) == 0 ? 2 : 1);
+  const int counts[] = {2, 1, 3, 2, 3, 1, 2, 3};
+  for (std::int64_t done = 0, part = 0; done < kSteps; done += kSteps / 8, ++part) {
+    sim.set_threads(counts[part % 8]);
     sim.step(kSteps / 8);
   }
   EXPECT_TRUE(test::identical_fields(sim.bodies(), steady.bodies));
