@@ -165,7 +165,7 @@ struct Simulation::Impl {
   void check_energy();
 
   void gather();  // every sphere's position and velocity from its body
-  void gather_body(std::int64_t i);
+  POWDERDEM_LOOP_BODY void gather_body(std::int64_t i);
   void reduce_contacts(bool then_kick);
   double blade_x_m() const { return blade ? blade->front_x_m() : 0.0; }
   bool escaped(Eigen::Index body, bool& past_end) const;

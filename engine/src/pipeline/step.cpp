@@ -126,7 +126,7 @@ void Simulation::Impl::advance_clock() {
 
 // A sphere's world position and velocity: its body's, plus for a clump the rotated offset
 // arm a = R offset and omega x a.
-void Simulation::Impl::gather_body(std::int64_t i) {
+POWDERDEM_LOOP_BODY inline void Simulation::Impl::gather_body(std::int64_t i) {
   const int first = bodies.first_sphere[i];
   if (bodies.shape[i] < 0) {
     spheres.position_m.col(first) = bodies.position_m.col(i);
