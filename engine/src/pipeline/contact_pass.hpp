@@ -136,9 +136,9 @@ struct ChunkSums {
 
 // Where a pair's loads go. Into its incidence slots, or onto the ChunkSums of a sphere that
 // has them (SlotLoads), on any number of threads; or, on one thread, straight onto the two
-// spheres' sums (SphereSums) as the pairs are evaluated in ascending k: the additions the
-// reduction of the slots would make, in the same order, without storing and reading the loads
-// back.
+// spheres' sums (SphereSums) as the pairs are evaluated in ascending k, and then the walls':
+// the additions the reduction of the slots and wall runs would make, in the same order, without
+// storing and reading the loads back.
 struct SlotLoads {
   static constexpr bool kSerial = false;
   const Incidence& incidence;
@@ -169,6 +169,8 @@ struct SlotLoads {
   POWDERDEM_LOOP_BODY void clear(std::int64_t k) {
     out.clear(k, incidence.slot_of_a[k], incidence.slot_of_b[k]);
   }
+  // Wall loads stay at their contacts: the reductions add each sphere's run of them.
+  POWDERDEM_LOOP_BODY void add_wall(int, const Vector3&, const Vector3&) {}
 };
 
 struct SphereSums {
@@ -189,6 +191,11 @@ struct SphereSums {
     out.contact_radius_m[k] = 0.0;
     out.overlap_m[k] = 0.0;
     out.touching[k] = 0;
+  }
+  // After all the pairs (the pass runs the walls second): the reductions' order, pairs then walls.
+  POWDERDEM_LOOP_BODY void add_wall(int s, const Vector3& force, const Vector3& torque) {
+    force_n.col(s) += force;
+    torque_n_m.col(s) += torque;
   }
 };
 
@@ -256,11 +263,11 @@ POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::Sp
   scan.note(overlap, std::min(ra, rb), a);
 }
 
-template <class Law>
+template <class Law, class Loads>
 POWDERDEM_LOOP_BODY inline void wall(const ContactInputs& in, const WallCandidates& candidates,
                                      const std::vector<Wall>& walls, contact::ContactHistory& h,
                                      contact::RollingHistory* rolling, ContactResults& out,
-                                     std::int64_t k) {
+                                     Loads& loads, std::int64_t k) {
   if constexpr (Law::rolling) rolling += k;
   const int s = candidates.sphere[k];
   const Wall& wall = walls[candidates.wall[k]];
@@ -293,6 +300,7 @@ POWDERDEM_LOOP_BODY inline void wall(const ContactInputs& in, const WallCandidat
   out.force_n.col(k) = result.force_on_b_n;
   out.torque_n_m.col(k) = cross(arm, result.force_on_b_n);
   if constexpr (Law::rolling) out.torque_n_m.col(k) += result.torque_on_b_n_m;
+  loads.add_wall(s, out.force_n.col(k), out.torque_n_m.col(k));
   out.contact_radius_m[k] = result.contact_radius_m;
   out.overlap_m[k] = overlap;
   out.touching[k] = 1;
@@ -338,7 +346,7 @@ void evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
     run_range(
         [&](std::int64_t k) POWDERDEM_LOOP_BODY {
           contact_pass::wall<Law>(in, walls.candidates, walls.walls, walls.history[k],
-                                  walls.rolling, walls.results, k);
+                                  walls.rolling, walls.results, loads, k);
         },
         chunk_range(wall_count, chunk, chunks));
   });

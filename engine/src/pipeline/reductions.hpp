@@ -22,7 +22,7 @@
 namespace powderdem {
 
 // Where the loads of the contact pass are. `pair_loads_summed`: the pass already added the pair
-// loads to the sphere arrays (SphereSums, one thread), so only the walls remain. Else they are in
+// and wall loads to the sphere arrays (SphereSums, one thread). Else they are in
 // `chunk_sums` for the spheres it has (taken, and cleared for the next pass) and in the
 // incidence slots for the others.
 struct ContactLoads {
@@ -47,12 +47,15 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
   const int first = kOneSphereEach ? static_cast<int>(i) : bodies.first_sphere[i];
   const int count = kOneSphereEach ? 1 : bodies.sphere_count[i];
   for (int s = first; s < first + count; ++s) {
+    const Vector3 arm = spheres.position_m.col(s) - bodies.position_m.col(i);
+    if (loads.pair_loads_summed) {  // walls included: the sphere's sums are complete
+      body_force += spheres.force_n.col(s);
+      body_torque += spheres.torque_n_m.col(s) + cross(arm, spheres.force_n.col(s));
+      continue;
+    }
     Vector3 force = Vector3::Zero();
     Vector3 torque = Vector3::Zero();
-    if (loads.pair_loads_summed) {
-      force = spheres.force_n.col(s);
-      torque = spheres.torque_n_m.col(s);
-    } else if (loads.chunk_sums.in_one_chunk[s]) {
+    if (loads.chunk_sums.in_one_chunk[s]) {
       force = loads.chunk_sums.force_n.col(s);
       torque = loads.chunk_sums.torque_n_m.col(s);
       loads.chunk_sums.force_n.col(s).setZero();
@@ -72,7 +75,7 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
     spheres.force_n.col(s) = force;
     spheres.torque_n_m.col(s) = torque;
     body_force += force;
-    body_torque += torque + cross(spheres.position_m.col(s) - bodies.position_m.col(i), force);
+    body_torque += torque + cross(arm, force);
   }
   bodies.force_n.col(i) = body_force;
   bodies.torque_n_m.col(i) = body_torque;
