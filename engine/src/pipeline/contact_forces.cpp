@@ -1,3 +1,5 @@
+#include <cstring>
+
 #include "integrate/velocity_verlet.hpp"
 #include "pipeline/simulation_impl.hpp"
 
@@ -30,8 +32,9 @@ void Simulation::Impl::contact_pass_with() {
   pair_loads_in_spheres = chunks == 1;
   pair_scans.assign(static_cast<std::size_t>(chunks), OverlapScan{});
   if (pair_loads_in_spheres) {
-    spheres.force_n.setZero();
-    spheres.torque_n_m.setZero();
+    // memset's wide stores: Eigen's setZero writes 16 bytes at a time, and this runs every step.
+    std::memset(spheres.force_n.data(), 0, sizeof(double) * spheres.force_n.size());
+    std::memset(spheres.torque_n_m.data(), 0, sizeof(double) * spheres.torque_n_m.size());
     evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts,
                            SphereSums{pair_results, spheres.force_n, spheres.torque_n_m},
                            pair_scans);
