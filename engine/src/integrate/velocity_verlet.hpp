@@ -33,15 +33,22 @@ inline Vector3 body_angular_momentum(const BodyArrays& bodies, const Eigen::Matr
       rotation.transpose() * bodies.angular_velocity_rad_per_s.col(i));
 }
 
+// v += (dt/2) F/m and omega += (dt/2) T/I of body i, a sphere.
+POWDERDEM_LOOP_BODY inline void half_kick_sphere(BodyArrays& bodies, double half_dt_s,
+                                                 std::int64_t i) {
+  bodies.velocity_m_per_s.col(i) += (half_dt_s / bodies.mass_kg[i]) * bodies.force_n.col(i);
+  bodies.angular_velocity_rad_per_s.col(i) +=
+      (half_dt_s / bodies.principal_inertia_kg_m2(0, i)) * bodies.torque_n_m.col(i);
+}
+
 // v += (dt/2) F/m and L += (dt/2) T (omega += (dt/2) T/I for spheres).
 POWDERDEM_LOOP_BODY inline void half_kick_body(BodyArrays& bodies, double half_dt_s,
                                                std::int64_t i) {
-  bodies.velocity_m_per_s.col(i) += (half_dt_s / bodies.mass_kg[i]) * bodies.force_n.col(i);
   if (bodies.shape[i] < 0) {
-    bodies.angular_velocity_rad_per_s.col(i) +=
-        (half_dt_s / bodies.principal_inertia_kg_m2(0, i)) * bodies.torque_n_m.col(i);
+    half_kick_sphere(bodies, half_dt_s, i);
     return;
   }
+  bodies.velocity_m_per_s.col(i) += (half_dt_s / bodies.mass_kg[i]) * bodies.force_n.col(i);
   const Eigen::Matrix3d rotation = orientation_of(bodies, i).toRotationMatrix();
   const Vector3 momentum = body_angular_momentum(bodies, rotation, i) +
                            half_dt_s * (rotation.transpose() * bodies.torque_n_m.col(i));

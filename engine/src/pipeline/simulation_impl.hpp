@@ -94,6 +94,14 @@ struct Simulation::Impl {
   double reference_blade_x_m = 0.0;
   bool lists_stale = true;
   std::int64_t body_order = 0;  // counts re-orderings (and removals) of the bodies
+  // Whether every body is a sphere (then sphere i is body i), for the body count and order it
+  // was found for.
+  struct SpheresOnly {
+    Eigen::Index bodies = -1;
+    std::int64_t body_order = -1;
+    bool value = false;
+  };
+  SpheresOnly spheres_only;
 
   std::optional<thermal::ThermalState> heat;  // only with heat transfer on
 
@@ -167,6 +175,7 @@ struct Simulation::Impl {
   void gather();  // every sphere's position and velocity from its body
   POWDERDEM_LOOP_BODY void gather_body(std::int64_t i);
   void reduce_contacts(bool then_kick);
+  bool every_body_a_sphere();
   double blade_x_m() const { return blade ? blade->front_x_m() : 0.0; }
   bool escaped(Eigen::Index body, bool& past_end) const;
   // Keeps the bodies at `order`, in that order, and their spheres; the lists go stale.

@@ -317,6 +317,7 @@ void Simulation::Impl::restore(const StateArchive& archive) {
   if (blade) blade->set_released(!config.phases || phase_state.blade_released);
   if (blade) walls.back() = blade->wall(time_s);
   team = resolve_threads(threads);
+  spheres_only = SpheresOnly{};  // the checkpoint's bodies, whatever their count and order
   gather();
   lists_rebuilt();
   if (heat && heat->radiation_listed) {

@@ -80,16 +80,28 @@ void Simulation::Impl::kick_drift_gather() {
   // The reference positions belong to the current lists; stale lists are rebuilt anyway.
   const bool track_displacement = !lists_stale;
   const double half_dt_s = 0.5 * dt_s;
+  const bool spheres_only = every_body_a_sphere();
   const int chunks = chunk_count(team, n);
   motion_scans.assign(static_cast<std::size_t>(chunks), MotionScan{n, 0.0});
   for_each_chunk(chunks, [&](int chunk) {
     const IndexRange range = chunk_range(n, chunk, chunks);
     if (range.begin == range.end) return;
-    for (std::int64_t i = range.begin; i < range.end; ++i) {
-      half_kick_body(bodies, half_dt_s, i);
-      drift_body(bodies, dt_s, i);
+    if (spheres_only) {
+      // Branch-free loops over the arrays (the drift and the gather vectorise), 20 % of the
+      // region in a falling bed.
+      for (std::int64_t i = range.begin; i < range.end; ++i) half_kick_sphere(bodies, half_dt_s, i);
+      const Eigen::Index count = range.end - range.begin;
+      auto own = [&](Eigen::Matrix3Xd& m) { return m.middleCols(range.begin, count); };
+      own(bodies.position_m) += dt_s * own(bodies.velocity_m_per_s);
+      own(spheres.position_m) = own(bodies.position_m);
+      own(spheres.velocity_m_per_s) = own(bodies.velocity_m_per_s);
+    } else {
+      for (std::int64_t i = range.begin; i < range.end; ++i) {
+        half_kick_body(bodies, half_dt_s, i);
+        drift_body(bodies, dt_s, i);
+      }
+      for (std::int64_t i = range.begin; i < range.end; ++i) gather_body(i);
     }
-    for (std::int64_t i = range.begin; i < range.end; ++i) gather_body(i);
     const std::int64_t first_sphere = bodies.first_sphere[range.begin];
     const std::int64_t end_sphere =
         bodies.first_sphere[range.end - 1] + bodies.sphere_count[range.end - 1];
@@ -118,6 +130,18 @@ void Simulation::Impl::kick_drift_gather() {
 }
 
 void Simulation::Impl::reduce_and_kick() { reduce_contacts(true); }
+
+bool Simulation::Impl::every_body_a_sphere() {
+  SpheresOnly& known = spheres_only;
+  if (known.bodies != bodies.size() || known.body_order != body_order) {
+    known.bodies = bodies.size();
+    known.body_order = body_order;
+    known.value =
+        spheres.size() == bodies.size() &&
+        std::all_of(bodies.shape.begin(), bodies.shape.end(), [](int s) { return s < 0; });
+  }
+  return known.value;
+}
 
 void Simulation::Impl::advance_clock() {
   time_s += dt_s;
