@@ -483,15 +483,29 @@ SimulationConfig warm_bed() {
   return scene.build();
 }
 
+// Also with three chunks, and with the count changed between list rebuilds (the conduction pass
+// adds the heat of a sphere whose contacts all fall in one chunk straight onto its sums).
 TEST(HeatBits, IndependentOfTheThreadCount) {
   Simulation one(warm_bed());
   Simulation two(warm_bed());
+  Simulation three(warm_bed());
+  Simulation changing(warm_bed());
   one.set_threads(1);
   two.set_threads(2);
+  three.set_threads(3);
   one.step(1500);
   two.step(1500);
+  three.step(1500);
+  for (const int threads : {2, 3, 1, 3, 2}) {
+    changing.set_threads(threads);
+    changing.step(300);
+  }
   EXPECT_TRUE(test::identical_bodies(one.bodies(), two.bodies()));
+  EXPECT_TRUE(test::identical_bodies(one.bodies(), three.bodies()));
+  EXPECT_TRUE(test::identical_bodies(one.bodies(), changing.bodies()));
   EXPECT_EQ(one.diagnostics().heat->heat_from_walls_j, two.diagnostics().heat->heat_from_walls_j);
+  EXPECT_EQ(one.diagnostics().heat->heat_from_walls_j,
+            three.diagnostics().heat->heat_from_walls_j);
 }
 
 TEST(HeatBits, ARestartContinuesBitForBit) {
