@@ -457,10 +457,12 @@ TEST(ClumpConduction, EveryTouchingPairOfSpheresCountsOnce) {
 
 // A bed of 2,400 spheres, hot and cold, settling on the substrate with conduction and radiation:
 // over 2,048 bodies, so the thermal loops split across threads.
-SimulationConfig warm_bed() {
+// 2,400 spheres of two temperatures on a lattice over the hot substrate, `spacing` radii apart
+// (below 2 they touch: conduction).
+SimulationConfig warm_bed(double spacing = 2.2) {
   test::SceneBuilder scene;
   scene.config().materials[0] = held_material(1.0, 1e3, 0.12);
-  const double side = 20 * 2.2 * kRadius;
+  const double side = 20 * spacing * kRadius;
   scene.box(Vector3(0, 0, 0), Vector3(side, side, 0.6e-3), true, true);
   scene.substrate(443.0);
   scene.gravity(Vector3(0, 0, -98.1));
@@ -473,8 +475,8 @@ SimulationConfig warm_bed() {
   for (int layer = 0; layer < 6; ++layer) {
     for (int i = 0; i < 20; ++i) {
       for (int j = 0; j < 20; ++j) {
-        const Vector3 at((i + 0.5) * 2.2 * kRadius, (j + 0.5) * 2.2 * kRadius,
-                         (1.2 + 2.3 * layer) * kRadius);
+        const Vector3 at((i + 0.5) * spacing * kRadius, (j + 0.5) * spacing * kRadius,
+                         (spacing - 1.0 + (spacing + 0.1) * layer) * kRadius);
         scene.sphere(at, Vector3(0, 0, -0.01 * ((i * 7 + j * 3 + layer) % 5)),
                      (i + j + layer) % 2 == 0 ? 393.0 : 420.0);
       }
@@ -486,10 +488,11 @@ SimulationConfig warm_bed() {
 // Also with three chunks, and with the count changed between list rebuilds (the conduction pass
 // adds the heat of a sphere whose contacts all fall in one chunk straight onto its sums).
 TEST(HeatBits, IndependentOfTheThreadCount) {
-  Simulation one(warm_bed());
-  Simulation two(warm_bed());
-  Simulation three(warm_bed());
-  Simulation changing(warm_bed());
+  const double touching = 1.99;
+  Simulation one(warm_bed(touching));
+  Simulation two(warm_bed(touching));
+  Simulation three(warm_bed(touching));
+  Simulation changing(warm_bed(touching));
   one.set_threads(1);
   two.set_threads(2);
   three.set_threads(3);
@@ -500,6 +503,7 @@ TEST(HeatBits, IndependentOfTheThreadCount) {
     changing.set_threads(threads);
     changing.step(300);
   }
+  ASSERT_GT(one.diagnostics().contact_count, 2048);  // enough to split, and they conduct
   EXPECT_TRUE(test::identical_bodies(one.bodies(), two.bodies()));
   EXPECT_TRUE(test::identical_bodies(one.bodies(), three.bodies()));
   EXPECT_TRUE(test::identical_bodies(one.bodies(), changing.bodies()));
