@@ -1,10 +1,12 @@
 #pragma once
 // The contact pass: for every listed sphere pair k and every sphere-wall candidate k, evaluate
 // the contact law and write its results (at index k, and a pair's loads at its two incidence
-// slots) and its own history. Nothing else is written, so the pass runs on any number of
-// threads (or as a GPU kernel) without atomics; the reductions then sum the loads per sphere and
-// per body. On one thread the pair loads may instead be added straight onto the spheres
-// (SphereSums), in the order the reductions would add them.
+// slots) and its own history, and count the touching pairs of its chunk. Every value it writes
+// has one writer, so the pass runs on any number of threads (or as a GPU kernel) without
+// atomics; the reductions then sum the loads per sphere and per body. A sphere whose pairs all
+// fall in one chunk has its loads added onto sums of its own instead (ChunkSums), and on one
+// thread every pair's and wall contact's loads go straight onto the spheres (SphereSums), in the
+// order the reductions would add them.
 
 #include <algorithm>
 #include <cmath>
@@ -140,7 +142,6 @@ struct ChunkSums {
 // the additions the reduction of the slots and wall runs would make, in the same order, without
 // storing and reading the loads back.
 struct SlotLoads {
-  static constexpr bool kSerial = false;
   const Incidence& incidence;
   ContactResults& out;
   ChunkSums& sums;
@@ -174,7 +175,6 @@ struct SlotLoads {
 };
 
 struct SphereSums {
-  static constexpr bool kSerial = true;
   ContactResults& out;
   Eigen::Matrix3Xd& force_n;
   Eigen::Matrix3Xd& torque_n_m;

@@ -1,7 +1,7 @@
 #pragma once
 // The reductions after the contact pass: the loads in each sphere's incidence row summed, then
-// onto bodies, and the diagnostics scanned from the per-contact arrays in list order. Each sphere
-// and each body is written by one thread, and each sums its terms in ascending contact order
+// onto bodies, and the diagnostics combined from the pass's per-chunk scans in list order. Each
+// sphere and each body is written by one thread, and each sums its terms in ascending contact order
 // (pairs, then walls): the same additions in the same order as a serial scatter over the lists,
 // for any thread count. The kernels here work on one body or one range; the step composes them
 // into one parallel region with the second half kick (step.cpp).

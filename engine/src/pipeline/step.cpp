@@ -80,14 +80,14 @@ void Simulation::Impl::kick_drift_gather() {
   // The reference positions belong to the current lists; stale lists are rebuilt anyway.
   const bool track_displacement = !lists_stale;
   const double half_dt_s = 0.5 * dt_s;
-  const bool spheres_only = every_body_a_sphere();
+  const bool all_spheres = every_body_a_sphere();
   const int chunks = chunk_count(team, n);
   motion_scans.assign(static_cast<std::size_t>(chunks), MotionScan{n, 0.0});
   for_each_chunk(chunks, [&](int chunk) {
     const IndexRange range = chunk_range(n, chunk, chunks);
     if (range.begin == range.end) return;
-    if (spheres_only) {
-      // Branch-free loops over the arrays (the drift and the gather vectorise), 20 % of the
+    if (all_spheres) {
+      // Branch-free loops over the arrays (the drift and the gather vectorise): a quarter of the
       // region in a falling bed.
       for (std::int64_t i = range.begin; i < range.end; ++i) half_kick_sphere(bodies, half_dt_s, i);
       const Eigen::Index count = range.end - range.begin;
