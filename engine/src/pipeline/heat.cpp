@@ -279,11 +279,15 @@ void Simulation::Impl::evaluate_heat_flows() {
                                                   h.shielding,
                                                   d50,
                                                   cutoff};
-  // Every slot is written below, zeros for contacts and pairs that exchange nothing: clearing
-  // the arrays first would cost a pass over memory as large as the lists.
+  // The contact slots hold zeros between updates (the per-body sums clear what they read), so
+  // only the touching pairs write theirs; every wall contact and radiation pair is written below,
+  // zeros for those that exchange nothing.
   if (conduction) {
-    h.pair_slot_heat_w.resize(2 * pair_count);
-    h.pair_slot_conductance_w_per_k.resize(2 * pair_count);
+    if (h.pair_slot_heat_w.size() != 2 * pair_count) {
+      h.pair_slot_heat_w.setZero(2 * pair_count);
+      h.pair_slot_conductance_w_per_k.setZero(2 * pair_count);
+    }
+    h.touching_pair_scratch.resize(static_cast<std::size_t>(pair_count));
     h.wall_contact_heat_w.resize(wall_count);
   }
   if (radiation) h.radiation_pair_heat_w.resize(radiation_count);
@@ -300,8 +304,20 @@ void Simulation::Impl::evaluate_heat_flows() {
   }
   for_each_chunk(chunks, [&](int chunk) {
     if (conduction) {
+      // Only the touching pairs exchange heat, about half of those listed, in no predictable
+      // order: the chunk lists them first, a branch-free pass over the flags, and the law runs
+      // on those alone. Every other pair adds an exact zero to its spheres' sums, whose slots
+      // stay cleared (sum_body_heat clears each slot it reads).
+      const IndexRange range = chunk_range(pair_count, chunk, chunks);
+      std::int32_t* touching_pairs = h.touching_pair_scratch.data() + range.begin;
+      std::int64_t touching_count = 0;
+      for (std::int64_t k = range.begin; k < range.end; ++k) {
+        touching_pairs[touching_count] = static_cast<std::int32_t>(k);
+        touching_count += pair_results.touching[k];
+      }
       run_range(
-          [&](std::int64_t k) POWDERDEM_LOOP_BODY {
+          [&](std::int64_t j) POWDERDEM_LOOP_BODY {
+            const std::int64_t k = touching_pairs[j];
             const std::int32_t slot_a = incidence.slot_of_a[k];
             const std::int32_t slot_b = incidence.slot_of_b[k];
             const int a = pairs.a[k];
@@ -311,13 +327,9 @@ void Simulation::Impl::evaluate_heat_flows() {
             // Delta_ij: between the bodies' centres of mass, in the pair's periodic image.
             const double distance =
                 (bodies.position_m.col(ob) + pairs.shift_m[k] - bodies.position_m.col(oa)).norm();
-            // Pairs not in contact are masked, not skipped: about half the listed pairs touch,
-            // in no predictable order.
-            const double conductance =
-                value_where(pair_results.touching[k],
-                            thermal::conduction_conductance_w_per_k(
-                                tables.conductivity(spheres.material[a], spheres.material[b]),
-                                pair_results.contact_radius_m[k], distance));
+            const double conductance = thermal::conduction_conductance_w_per_k(
+                tables.conductivity(spheres.material[a], spheres.material[b]),
+                pair_results.contact_radius_m[k], distance);
             const double into_a = conductance * (temperature[ob] - temperature[oa]);
             if (sphere_sums && chunk_sums.in_one_chunk[a]) {
               h.sphere_conduction_heat_w[a] += into_a;
@@ -334,7 +346,7 @@ void Simulation::Impl::evaluate_heat_flows() {
               h.pair_slot_conductance_w_per_k[slot_b] = conductance;
             }
           },
-          chunk_range(pair_count, chunk, chunks));
+          IndexRange{0, touching_count});
       run_range(
           [&](std::int64_t k) POWDERDEM_LOOP_BODY {
             if (!wall_results.touching[k]) {
@@ -406,6 +418,8 @@ double Simulation::Impl::sum_body_heat(std::int64_t i) {
              ++slot) {
           flow_w += h.pair_slot_heat_w[slot];
           conductance += h.pair_slot_conductance_w_per_k[slot];
+          h.pair_slot_heat_w[slot] = 0.0;
+          h.pair_slot_conductance_w_per_k[slot] = 0.0;
         }
       }
       for (std::int32_t k = incidence.wall_first[s]; k < incidence.wall_first[s + 1]; ++k) {

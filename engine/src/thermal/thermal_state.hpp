@@ -86,11 +86,13 @@ struct ThermalState {
   Eigen::VectorXd body_radiation_bound_w_per_k4;
   // Of the last update: per contact-pair incidence slot and per wall contact (heat into the
   // sphere, W), per radiation pair (heat into its lower index, W), and per body Q_i and the sum
-  // of its conductances (W/K).
+  // of its conductances (W/K). The slots are zeros between updates: the touching pairs fill
+  // theirs and the per-body sums clear them as they read them.
   Eigen::VectorXd pair_slot_heat_w;
   Eigen::VectorXd wall_contact_heat_w;
   Eigen::VectorXd radiation_pair_heat_w;
   Eigen::VectorXd pair_slot_conductance_w_per_k;
+  std::vector<std::int32_t> touching_pair_scratch;  // each chunk's touching pairs, in its range
   // In scenes where every body is one sphere, for each sphere whose contact pairs all fall in one
   // chunk of the flows' region (ChunkSums::in_one_chunk), its conduction heat and conductances
   // instead of slots: that chunk adds them in ascending k, the sum the slots would give. Zeros
