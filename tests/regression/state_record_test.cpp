@@ -2,6 +2,10 @@
 // 20,000 steps and spread-spheres after its first 10 ms. Each body array and diagnostic is digested
 // on its own (FNV-1a over its bytes), so a mismatch names what moved. The fields are listed here,
 // not taken from the engine's field registry, so that adding a field does not change the record.
+// The records were taken afresh once, when the cell list's traversal order became the axes by
+// ascending cell count (z fastest in these scenes, where it had been x): every pair's place in the
+// list and every sum's order changed with it. Until then the two mechanical records were those of
+// the engine before issue 6's reshaping (bbe7b23), which it matched bit for bit.
 
 #include <gtest/gtest.h>
 

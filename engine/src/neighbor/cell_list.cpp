@@ -58,15 +58,17 @@ void CellList::bin(const PairQuery& q, int threads) {
 }
 
 int CellList::neighbour_cells(const PairQuery& q, int here, std::array<int, 27>& cells) const {
-  const int cx = here % dims_[0];
-  const int cy = (here / dims_[0]) % dims_[1];
-  const int cz = here / (dims_[0] * dims_[1]);
+  const auto [fastest, middle, slowest] = stride_order_;
+  std::array<int, 3> cell{};
+  cell[fastest] = here % dims_[fastest];
+  cell[middle] = (here / dims_[fastest]) % dims_[middle];
+  cell[slowest] = here / (dims_[fastest] * dims_[middle]);
   // On a periodic axis of fewer than three cells, several offsets land on the same cell.
   int count = 0;
   for (int dz = -1; dz <= 1; ++dz) {
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dx = -1; dx <= 1; ++dx) {
-        std::array<int, 3> other{cx + dx, cy + dy, cz + dz};
+        std::array<int, 3> other{cell[0] + dx, cell[1] + dy, cell[2] + dz};
         bool inside = true;
         for (int axis = 0; axis < 3; ++axis) {
           if (other[axis] >= 0 && other[axis] < dims_[axis]) continue;
@@ -117,6 +119,10 @@ void CellList::find_pairs(const PairQuery& q, SpherePairs& out) {
   const double reach = 2.0 * q.radius_m.maxCoeff() + q.margin_m;
   lower_ = q.box.lower();
   dims_ = grid_dims(q.box.length(), reach, kMaxCellsPerAxis, max_cells(n));
+  // Ties go to z, then y, first: a spreading box is longest in x, the blade's direction.
+  stride_order_ = {2, 1, 0};
+  std::stable_sort(stride_order_.begin(), stride_order_.end(),
+                   [this](int a, int b) { return dims_[a] < dims_[b]; });
   for (int axis = 0; axis < 3; ++axis) {
     periodic_[axis] = q.box.periodic(axis);
     width_[axis] = q.box.length()[axis] / dims_[axis];

@@ -30,7 +30,8 @@ class CellList {
  private:
   std::array<int, 3> cell_of(const Vector3& position) const;
   int flat(const std::array<int, 3>& cell) const {
-    return (cell[2] * dims_[1] + cell[1]) * dims_[0] + cell[0];
+    const auto [fastest, middle, slowest] = stride_order_;
+    return (cell[slowest] * dims_[middle] + cell[middle]) * dims_[fastest] + cell[fastest];
   }
   void bin(const PairQuery& query, int threads);
   // The distinct cells around `here` (itself included), ascending.
@@ -38,6 +39,11 @@ class CellList {
   void search_cells(const PairQuery& query, int first_cell, int end_cell, SpherePairs& out) const;
 
   std::array<int, 3> dims_{1, 1, 1};
+  // The axes from the one whose cells are adjacent in traversal order to the one whose cells are
+  // furthest apart: by ascending cell count, so that the cells around one lie within the fewest
+  // cells of its run (the search's working set) and a split of the run into chunks cuts the
+  // box across its smallest section.
+  std::array<int, 3> stride_order_{0, 1, 2};
   std::array<bool, 3> periodic_{false, false, false};
   Vector3 lower_ = Vector3::Zero();
   Vector3 width_ = Vector3::Ones();

@@ -63,9 +63,9 @@ struct ListCarry {
   }
 };
 
-// Bodies are re-sorted into the cell list's traversal order (cell by cell, x fastest), so the pair
-// loop walks memory nearly in sequence. That pays only where the arrays outgrow the caches: small
-// scenes keep their insertion order.
+// Bodies are re-sorted into the cell list's traversal order (cell by cell, the axis with the
+// fewest cells fastest), so the pair loop walks memory nearly in sequence. That pays only where
+// the arrays outgrow the caches: small scenes keep their insertion order.
 constexpr Eigen::Index kSortFromBodies = 1024;
 constexpr std::int64_t kSortEveryRebuilds = 20;
 

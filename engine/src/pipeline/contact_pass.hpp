@@ -125,7 +125,8 @@ struct WallCandidates {
 // The pair loads of the spheres whose listed pairs all fall in one chunk of a parallel pass: that
 // chunk alone adds them, in ascending k, onto the sphere's sums here, the additions the serial
 // scatter makes. Only the other spheres' loads go through incidence slots: on two threads those
-// near the plane where the list is split, 12 % of the settled bench-settle-5k and -20k beds. The
+// near the plane where the list is split, 1.7 % of the settled bench-settle-20k bed and 4 % of
+// the 5k one (CellList's traversal order makes that plane the box's smallest section). The
 // sums are zeros between passes: the reductions take them and clear them.
 struct ChunkSums {
   std::vector<std::uint8_t> in_one_chunk;  // per sphere

@@ -145,26 +145,40 @@ TEST(SpatialSort, ASortThatListsAPairTheOtherWayRoundKeepsItsFrictionSpring) {
   Simulation sim(moving_lattice(sites));
   int relisted = 0, kept = 0, compared = 0;
   // The rebuild that completes count r sorts when (r - 1) is a multiple of 20: compare the
-  // springs of the step before each of the next sorts with those of the step after it.
+  // springs of the step before each of the next sorts with those of the step after it, and with
+  // those of the step before that, for how fast each spring is changing.
   for (std::int64_t sorted_at = 21; sorted_at <= 101; sorted_at += 20) {
     while (sim.diagnostics().neighbor_rebuilds < sorted_at - 2) sim.step(10);
+    StateArchive earlier;
+    std::int64_t earlier_step = -1;
     StateArchive before = sim.save_state();
+    std::int64_t before_step = sim.step_index();
     while (sim.diagnostics().neighbor_rebuilds < sorted_at) {
+      earlier = std::move(before);
+      earlier_step = before_step;
       before = sim.save_state();
+      before_step = sim.step_index();
       sim.step(1);
     }
+    ASSERT_EQ(earlier_step + 1, before_step) << "a step between the two states before the sort";
+    const auto earlier_springs = springs_by_key(earlier);
     const auto old_springs = springs_by_key(before);
     const auto new_springs = springs_by_key(sim.save_state());
     for (const auto& [key, old_spring] : old_springs) {
       const auto found = new_springs.find(key);
-      if (found == new_springs.end()) continue;
+      const auto earlier_found = earlier_springs.find(key);
+      if (found == new_springs.end() || earlier_found == earlier_springs.end()) continue;
       ++compared;
       const auto& [spring, b_first] = found->second;
       // Listed as before, or not yet loaded.
       if (b_first == old_spring.second || old_spring.first.isZero()) continue;
+      // A spring being unloaded through zero turns round in a step, sorted or not: only those
+      // that changed by less than half their size in the step before count.
+      if ((old_spring.first - earlier_found->second.first).norm() >= 0.5 * old_spring.first.norm())
+        continue;
       ++relisted;
       // In one step a spring turns with the contact and may shrink to a lower Coulomb cap, but it
-      // does not turn round as the contact's spheres feel it.
+      // does not turn round as the contact's spheres feel it; listed the wrong way round, it would.
       if (spring.dot(old_spring.first) > 0.0) ++kept;
     }
   }
