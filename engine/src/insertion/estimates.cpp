@@ -143,9 +143,9 @@ double estimated_memory_bytes(const SceneSize& size) {
   // Radiation pairs, 16 a sphere at 80 bytes: a dense bed has 7.8 a sphere, each 80 bytes in the
   // list (indices, shift and coefficient, 44, and the sorting scratch the list keeps, 36) and,
   // for the seven in ten that are active, 60 more (its copy, source, coefficient, flow and two
-  // run entries), besides the cell list. Per contact pair two slot flows and two conductances;
-  // per body five doubles and per sphere four (T^4, the substrate's radiation, and the
-  // conduction's per-sphere sums).
+  // run entries), besides the cell list. Per contact pair two slot flows, two conductances and
+  // its entry in the list of touching pairs (36 bytes); per body five doubles and per sphere
+  // four (T^4, the substrate's radiation, and the conduction's per-sphere sums).
   constexpr double kRadiationPairsPerSphere = 16.0;
   constexpr double kRadiationPairBytes = 80.0;
   const double pairs = size.spheres * size.pairs_per_sphere;
@@ -153,7 +153,7 @@ double estimated_memory_bytes(const SceneSize& size) {
                        size.neighbour_grid_cells * kNeighbourCellBytes * (size.heat ? 2.0 : 1.0);
   const double heat_bytes = size.heat
                                 ? size.spheres * kRadiationPairsPerSphere * kRadiationPairBytes +
-                                      pairs * 32.0 + size.bodies * 40.0 + size.spheres * 32.0
+                                      pairs * 36.0 + size.bodies * 40.0 + size.spheres * 32.0
                                 : 0.0;
   return size.bodies * kBodyBytes + size.spheres * kSphereBytes + pairs * kPairBytes +
          size.material_pairs * kMaterialPairBytes + grids + heat_bytes;
