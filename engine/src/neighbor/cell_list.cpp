@@ -119,7 +119,7 @@ void CellList::find_pairs(const PairQuery& q, SpherePairs& out) {
   const double reach = 2.0 * q.radius_m.maxCoeff() + q.margin_m;
   lower_ = q.box.lower();
   dims_ = grid_dims(q.box.length(), reach, kMaxCellsPerAxis, max_cells(n));
-  // Ties go to z, then y, first: a spreading box is longest in x, the blade's direction.
+  // On a tie z runs fastest, then y: a spreading box is longest in x, the blade's direction.
   stride_order_ = {2, 1, 0};
   std::stable_sort(stride_order_.begin(), stride_order_.end(),
                    [this](int a, int b) { return dims_[a] < dims_[b]; });

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <string>
 #include <tuple>
@@ -187,6 +188,52 @@ TYPED_TEST(PairSearch, FindsExactlyThePairsWithinReachThroughEveryPeriodicImage)
     if (s.domain.periodic_x || s.domain.periodic_y) {
       EXPECT_GT(crossing, 3);
     }
+  }
+}
+
+// The cell list visits its cells along the axis with the fewest cells fastest and the one with
+// the most slowest, so that a split of its run between threads cuts the box across its smallest
+// section. One sphere at the centre of each cell of a 6 x 3 x 2 grid (x, y, z) of 50 um cells:
+// z must run fastest, then y, then x; and of a 2 x 3 x 6 grid, x fastest, then y, then z.
+TEST(CellList, TraversesTheAxisWithTheFewestCellsFastest) {
+  const double cell = 50e-6;
+  for (const std::array<int, 3>& counts :
+       {std::array<int, 3>{6, 3, 2}, std::array<int, 3>{2, 3, 6}, std::array<int, 3>{4, 4, 4}}) {
+    SCOPED_TRACE(::testing::Message() << counts[0] << " x " << counts[1] << " x " << counts[2]);
+    Domain domain;
+    domain.lower_m = Vector3::Zero();
+    domain.upper_m = cell * Vector3(counts[0], counts[1], counts[2]);
+    const PeriodicBox box(domain);
+    std::vector<std::array<int, 3>> site;
+    for (int x = 0; x < counts[0]; ++x)
+      for (int y = 0; y < counts[1]; ++y)
+        for (int z = 0; z < counts[2]; ++z) site.push_back({x, y, z});
+    const auto n = static_cast<Eigen::Index>(site.size());
+    Eigen::Matrix3Xd position(3, n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int axis = 0; axis < 3; ++axis)
+        position(axis, i) = cell * (site[static_cast<std::size_t>(i)][axis] + 0.5);
+    // Radius 12 um with no margin: the reach (24 um) fits the 50 um cells, which the grid keeps.
+    const Eigen::VectorXd radius = Eigen::VectorXd::Constant(n, 12e-6);
+    std::vector<std::int32_t> owner(static_cast<std::size_t>(n));
+    std::iota(owner.begin(), owner.end(), 0);
+    CellList cells;
+    SpherePairs found;
+    cells.find_pairs({position, radius, owner, box, 0.0}, found);
+    // Ties keep z fastest, then y, then x.
+    std::array<int, 3> fastest_first{2, 1, 0};
+    std::stable_sort(fastest_first.begin(), fastest_first.end(),
+                     [&](int a, int b) { return counts[a] < counts[b]; });
+    std::vector<std::int32_t> expected(static_cast<std::size_t>(n));
+    std::iota(expected.begin(), expected.end(), 0);
+    std::stable_sort(expected.begin(), expected.end(), [&](std::int32_t i, std::int32_t j) {
+      const auto& a = site[static_cast<std::size_t>(i)];
+      const auto& b = site[static_cast<std::size_t>(j)];
+      return std::tie(a[fastest_first[2]], a[fastest_first[1]], a[fastest_first[0]]) <
+             std::tie(b[fastest_first[2]], b[fastest_first[1]], b[fastest_first[0]]);
+    });
+    EXPECT_EQ(cells.traversal_order(), expected);
+    EXPECT_EQ(found.size(), 0u) << "the spheres are 50 um apart, beyond their reach";
   }
 }
 
