@@ -34,12 +34,6 @@ inline double value_where_below(double value, double x, double limit) {
 #endif
 }
 
-// value where `keep`, else +0.0.
-inline double value_where(bool keep, double value) {
-  return std::bit_cast<double>(std::bit_cast<std::uint64_t>(value) &
-                               (std::uint64_t{0} - static_cast<std::uint64_t>(keep)));
-}
-
 // -value where `negate` (0 or 1), else value: a flip of the sign bit.
 inline double negated_where(std::uint32_t negate, double value) {
   return std::bit_cast<double>(std::bit_cast<std::uint64_t>(value) ^

@@ -81,9 +81,6 @@ struct OverlapScan {
 
   void note(double overlap_m, double smaller_radius_m, std::int64_t sphere) {
     ++count;
-    consider(overlap_m, smaller_radius_m, sphere);
-  }
-  void consider(double overlap_m, double smaller_radius_m, std::int64_t sphere) {
     const double ratio = overlap_m / smaller_radius_m;
     if (ratio > max_ratio) {
       max_ratio = ratio;

@@ -455,10 +455,9 @@ TEST(ClumpConduction, EveryTouchingPairOfSpheresCountsOnce) {
   EXPECT_NEAR((sim.bodies().temperature_k[0] - 400.0) / expected_change, 1.0, 1e-6);
 }
 
-// A bed of 2,400 spheres, hot and cold, settling on the substrate with conduction and radiation:
-// over 2,048 bodies, so the thermal loops split across threads.
-// 2,400 spheres of two temperatures on a lattice over the hot substrate, `spacing` radii apart
-// (below 2 they touch: conduction).
+// A bed of 2,400 spheres, hot and cold, settling on the hot substrate with conduction and
+// radiation (over 2,048 bodies, so the thermal loops split across threads): a lattice `spacing`
+// radii apart, whose spheres touch, and so conduct, below 2.
 SimulationConfig warm_bed(double spacing = 2.2) {
   test::SceneBuilder scene;
   scene.config().materials[0] = held_material(1.0, 1e3, 0.12);
