@@ -1,5 +1,3 @@
-#include <cstring>
-
 #include "integrate/velocity_verlet.hpp"
 #include "pipeline/simulation_impl.hpp"
 
@@ -31,10 +29,8 @@ void Simulation::Impl::contact_pass_with() {
   // to split): the same sums without storing and re-reading the loads.
   pair_loads_in_spheres = chunks == 1;
   pair_scans.assign(static_cast<std::size_t>(chunks), OverlapScan{});
+  // The spheres' sums start from zeros: the gather cleared them (or start()).
   if (pair_loads_in_spheres) {
-    // memset's wide stores: Eigen's setZero writes 16 bytes at a time, and this runs every step.
-    std::memset(spheres.force_n.data(), 0, sizeof(double) * spheres.force_n.size());
-    std::memset(spheres.torque_n_m.data(), 0, sizeof(double) * spheres.torque_n_m.size());
     evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts,
                            SphereSums{pair_results, spheres.force_n, spheres.torque_n_m},
                            pair_scans);
@@ -47,35 +43,45 @@ void Simulation::Impl::contact_pass_with() {
       pair_results.torque_n_m.setZero();
       slot_loads_current = true;
     }
-    if (chunk_sums.chunks != chunks) chunk_sums.sort_spheres(spheres.size(), pairs, chunks);
-    evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts,
-                           SlotLoads{incidence, pair_results, chunk_sums}, pair_scans);
+    if (sphere_chunks.chunks != chunks) sort_sphere_chunks(chunks);
+    evaluate_contacts<Law>(
+        inputs, pair_contacts, wall_contacts,
+        SlotLoads{incidence, pair_results, sphere_chunks, spheres.force_n, spheres.torque_n_m},
+        pair_scans);
   }
 }
 
 // The loads onto spheres and bodies, each body then given its second half kick when
 // `then_kick` (one parallel region), and the diagnostics summed from the pass's scans.
 void Simulation::Impl::reduce_contacts(bool then_kick) {
-  const ContactLoads loads{incidence, pair_results, wall_results, pair_loads_in_spheres,
-                           chunk_sums};
+  const ContactLoads loads{incidence, pair_results, wall_results, sphere_chunks};
   const std::int64_t body_count = bodies.size();
   const int chunks = chunk_count(team, body_count);
   const double half_dt_s = 0.5 * dt_s;
-  auto reduce = [&]<bool kOneSphereEach>() {
+  auto reduce = [&]<bool kOneSphereEach, bool kEverySphereSummed>() {
     for_each_chunk(chunks, [&](int chunk) {
       const IndexRange bodies_range = chunk_range(body_count, chunk, chunks);
-      for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i)
-        reduce_onto_body<kOneSphereEach>(loads, config.gravity_m_per_s2, spheres, bodies, i);
+      for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i) {
+        reduce_onto_body<kOneSphereEach, kEverySphereSummed>(loads, config.gravity_m_per_s2,
+                                                             spheres, bodies, i);
+      }
       if (then_kick) {
         for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i)
           half_kick_body(bodies, half_dt_s, i);
       }
     });
   };
+  auto reduce_summed = [&]<bool kOneSphereEach>() {
+    if (pair_loads_in_spheres) {
+      reduce.template operator()<kOneSphereEach, true>();
+    } else {
+      reduce.template operator()<kOneSphereEach, false>();
+    }
+  };
   if (spheres.size() == body_count) {
-    reduce.template operator()<true>();
+    reduce_summed.template operator()<true>();
   } else {
-    reduce.template operator()<false>();
+    reduce_summed.template operator()<false>();
   }
   contacts =
       summarise_contacts(pair_scans, wall_candidates, wall_results, spheres.radius_m, walls.size());

@@ -125,7 +125,7 @@ void Simulation::Impl::rebuild_contacts() {
   carry.collect(wall_keys, wall_history, wall_rolling, rolls);
   const int wall_count = static_cast<int>(walls.size());
   std::vector<WallCandidates> found(static_cast<std::size_t>(std::max(1, team)));
-  const int sphere_chunks =
+  const int search_chunks =
       parallel_chunks(team, spheres.size(), [&](int chunk, std::int64_t begin, std::int64_t end) {
         for (std::int64_t s = begin; s < end; ++s) {
           const Vector3 x = spheres.position_m.col(s);
@@ -139,7 +139,7 @@ void Simulation::Impl::rebuild_contacts() {
       });
   wall_candidates.sphere.clear();
   wall_candidates.wall.clear();
-  for (int chunk = 0; chunk < sphere_chunks; ++chunk) {
+  for (int chunk = 0; chunk < search_chunks; ++chunk) {
     wall_candidates.sphere.insert(wall_candidates.sphere.end(), found[chunk].sphere.begin(),
                                   found[chunk].sphere.end());
     wall_candidates.wall.insert(wall_candidates.wall.end(), found[chunk].wall.begin(),
@@ -173,7 +173,7 @@ void Simulation::Impl::lists_rebuilt() {
   slot_loads_current = true;
   wall_results.resize(wall_count, wall_count);
   incidence.build(spheres.size(), pairs, wall_candidates.sphere);
-  chunk_sums.chunks = 0;
+  sphere_chunks.chunks = 0;
 }
 
 }  // namespace powderdem

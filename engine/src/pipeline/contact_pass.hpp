@@ -3,10 +3,10 @@
 // the contact law and write its results (at index k, and a pair's loads at its two incidence
 // slots) and its own history, and count the touching pairs of its chunk. Every value it writes
 // has one writer, so the pass runs on any number of threads (or as a GPU kernel) without
-// atomics; the reductions then sum the loads per sphere and per body. A sphere whose pairs all
-// fall in one chunk has its loads added onto sums of its own instead (ChunkSums), and on one
-// thread every pair's and wall contact's loads go straight onto the spheres (SphereSums), in the
-// order the reductions would add them.
+// atomics; the reductions then sum the loads per sphere and per body. A sphere whose pairs and
+// wall contacts all fall in one chunk has its loads added straight onto its sums instead
+// (SphereChunks), as every sphere's are on one thread (SphereSums), in the order the reductions
+// would add them.
 
 #include <algorithm>
 #include <cmath>
@@ -119,36 +119,37 @@ struct WallCandidates {
   std::size_t size() const { return sphere.size(); }
 };
 
-// The pair loads of the spheres whose listed pairs all fall in one chunk of a parallel pass: that
-// chunk alone adds them, in ascending k, onto the sphere's sums here, the additions the serial
-// scatter makes. Only the other spheres' loads go through incidence slots: on two threads those
-// near the plane where the list is split, 1.7 % of the settled bench-settle-20k bed and 4 % of
-// the 5k one (CellList's traversal order makes that plane the box's smallest section). The
-// sums are zeros between passes: the reductions take them and clear them.
-struct ChunkSums {
+// The spheres whose listed pairs and wall candidates all fall in one chunk of a parallel pass:
+// that chunk alone adds their loads, pairs in ascending k and then walls, onto the spheres' sums
+// (cleared before the pass, with the gather), the additions the serial scatter makes. Only the
+// other spheres' pair loads go through incidence slots: on two threads those near the plane
+// where the lists are split, 1.7 % of the settled bench-settle-20k bed and 4 % of the 5k one
+// (CellList's traversal order makes that plane the box's smallest section).
+struct SphereChunks {
   std::vector<std::uint8_t> in_one_chunk;  // per sphere
-  Eigen::Matrix3Xd force_n;
-  Eigen::Matrix3Xd torque_n_m;
   int chunks = 0;  // the pass's chunk count the spheres were sorted for; 0: not yet
 
-  void sort_spheres(std::int64_t sphere_count, const neighbor::SpherePairs& pairs, int pass_chunks);
+  void sort(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
+            const std::vector<std::int32_t>& wall_sphere, int pass_chunks);
 };
 
-// Where a pair's loads go. Into its incidence slots, or onto the ChunkSums of a sphere that
-// has them (SlotLoads), on any number of threads; or, on one thread, straight onto the two
-// spheres' sums (SphereSums) as the pairs are evaluated in ascending k, and then the walls':
-// the additions the reduction of the slots and wall runs would make, in the same order, without
-// storing and reading the loads back.
+// Where a pair's loads go. Into its incidence slots, or onto the sums of a sphere in one chunk
+// (SlotLoads), on any number of threads; or, on one thread, straight onto the two spheres' sums
+// (SphereSums) as the pairs are evaluated in ascending k, and then the walls': the additions the
+// reduction of the slots and wall runs would make, in the same order, without storing and
+// reading the loads back.
 struct SlotLoads {
   const Incidence& incidence;
   ContactResults& out;
-  ChunkSums& sums;
+  const SphereChunks& chunks;
+  Eigen::Matrix3Xd& force_n;  // the spheres' sums
+  Eigen::Matrix3Xd& torque_n_m;
 
   POWDERDEM_LOOP_BODY void add(std::int64_t k, int a, int b, const Vector3& force_on_b,
                                const Vector3& torque_on_a, const Vector3& torque_on_b) {
-    if (sums.in_one_chunk[a]) {
-      sums.force_n.col(a) -= force_on_b;
-      sums.torque_n_m.col(a) -= torque_on_a;
+    if (chunks.in_one_chunk[a]) {
+      force_n.col(a) -= force_on_b;
+      torque_n_m.col(a) -= torque_on_a;
     } else {
       // -F and -(a x F): the reduction then adds exactly what subtracting F and a x F from a's
       // sums would.
@@ -156,9 +157,9 @@ struct SlotLoads {
       out.force_n.col(slot_a) = -force_on_b;
       out.torque_n_m.col(slot_a) = -torque_on_a;
     }
-    if (sums.in_one_chunk[b]) {
-      sums.force_n.col(b) += force_on_b;
-      sums.torque_n_m.col(b) += torque_on_b;
+    if (chunks.in_one_chunk[b]) {
+      force_n.col(b) += force_on_b;
+      torque_n_m.col(b) += torque_on_b;
     } else {
       const Eigen::Index slot_b = incidence.slot_of_b[k];
       out.force_n.col(slot_b) = force_on_b;
@@ -168,8 +169,12 @@ struct SlotLoads {
   POWDERDEM_LOOP_BODY void clear(std::int64_t k) {
     out.clear(k, incidence.slot_of_a[k], incidence.slot_of_b[k]);
   }
-  // Wall loads stay at their contacts: the reductions add each sphere's run of them.
-  POWDERDEM_LOOP_BODY void add_wall(int, const Vector3&, const Vector3&) {}
+  // The other spheres' wall loads stay at their contacts: the reductions add each one's run.
+  POWDERDEM_LOOP_BODY void add_wall(int s, const Vector3& force, const Vector3& torque) {
+    if (!chunks.in_one_chunk[s]) return;
+    force_n.col(s) += force;
+    torque_n_m.col(s) += torque;
+  }
 };
 
 struct SphereSums {

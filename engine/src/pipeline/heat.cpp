@@ -296,7 +296,7 @@ void Simulation::Impl::evaluate_heat_flows() {
       chunk_count(team, std::max({pair_count, wall_count, radiation_count, substrate_count}));
   const bool sphere_sums = conduction && spheres.size() == bodies.size();
   if (sphere_sums) {
-    if (chunk_sums.chunks != chunks) chunk_sums.sort_spheres(spheres.size(), pairs, chunks);
+    if (sphere_chunks.chunks != chunks) sort_sphere_chunks(chunks);
     if (h.sphere_conduction_heat_w.size() != spheres.size()) {
       h.sphere_conduction_heat_w.setZero(spheres.size());
       h.sphere_conductance_w_per_k.setZero(spheres.size());
@@ -331,14 +331,14 @@ void Simulation::Impl::evaluate_heat_flows() {
                 tables.conductivity(spheres.material[a], spheres.material[b]),
                 pair_results.contact_radius_m[k], distance);
             const double into_a = conductance * (temperature[ob] - temperature[oa]);
-            if (sphere_sums && chunk_sums.in_one_chunk[a]) {
+            if (sphere_sums && sphere_chunks.in_one_chunk[a]) {
               h.sphere_conduction_heat_w[a] += into_a;
               h.sphere_conductance_w_per_k[a] += conductance;
             } else {
               h.pair_slot_heat_w[slot_a] = into_a;
               h.pair_slot_conductance_w_per_k[slot_a] = conductance;
             }
-            if (sphere_sums && chunk_sums.in_one_chunk[b]) {
+            if (sphere_sums && sphere_chunks.in_one_chunk[b]) {
               h.sphere_conduction_heat_w[b] -= into_a;
               h.sphere_conductance_w_per_k[b] += conductance;
             } else {
@@ -408,7 +408,7 @@ double Simulation::Impl::sum_body_heat(std::int64_t i) {
   const int count = kOneSphereEach ? 1 : bodies.sphere_count[i];
   for (int s = first; s < first + count; ++s) {
     if (h.settings.conduction) {
-      if (kOneSphereEach && chunk_sums.in_one_chunk[s]) {
+      if (kOneSphereEach && sphere_chunks.in_one_chunk[s]) {
         flow_w = h.sphere_conduction_heat_w[s];  // the slots' sum from 0: the same additions
         conductance = h.sphere_conductance_w_per_k[s];
         h.sphere_conduction_heat_w[s] = 0.0;

@@ -18,23 +18,26 @@ void Incidence::build(std::int64_t sphere_count, const neighbor::SpherePairs& pa
   for (std::size_t s = 0; s < n; ++s) wall_first[s + 1] += wall_first[s];
 }
 
-void ChunkSums::sort_spheres(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
-                             int pass_chunks) {
+void SphereChunks::sort(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
+                        const std::vector<std::int32_t>& wall_sphere, int pass_chunks) {
   const auto n = static_cast<std::size_t>(sphere_count);
   const auto pair_count = static_cast<std::int64_t>(pairs.size());
+  const auto wall_count = static_cast<std::int64_t>(wall_sphere.size());
   in_one_chunk.assign(n, 1);
   std::vector<int> chunk_of(n, -1);
+  auto note = [&](std::int32_t s, int chunk) {
+    if (chunk_of[s] < 0) chunk_of[s] = chunk;
+    if (chunk_of[s] != chunk) in_one_chunk[s] = 0;
+  };
   for (int chunk = 0; chunk < pass_chunks; ++chunk) {
-    const IndexRange range = chunk_range(pair_count, chunk, pass_chunks);
-    for (std::int64_t k = range.begin; k < range.end; ++k) {
-      for (const std::int32_t s : {pairs.a[k], pairs.b[k]}) {
-        if (chunk_of[s] < 0) chunk_of[s] = chunk;
-        if (chunk_of[s] != chunk) in_one_chunk[s] = 0;
-      }
+    const IndexRange pair_range = chunk_range(pair_count, chunk, pass_chunks);
+    for (std::int64_t k = pair_range.begin; k < pair_range.end; ++k) {
+      note(pairs.a[k], chunk);
+      note(pairs.b[k], chunk);
     }
+    const IndexRange wall_range = chunk_range(wall_count, chunk, pass_chunks);
+    for (std::int64_t k = wall_range.begin; k < wall_range.end; ++k) note(wall_sphere[k], chunk);
   }
-  force_n.setZero(3, sphere_count);
-  torque_n_m.setZero(3, sphere_count);
   chunks = pass_chunks;
 }
 

@@ -21,23 +21,22 @@
 
 namespace powderdem {
 
-// Where the loads of the contact pass are. `pair_loads_summed`: the pass already added the pair
-// and wall loads to the sphere arrays (SphereSums, one thread). Else they are in
-// `chunk_sums` for the spheres it has (taken, and cleared for the next pass) and in the
-// incidence slots for the others.
+// Where the loads of the contact pass are: the pass added the pair and wall loads of the spheres
+// in one chunk (`chunks`) to the sphere arrays; the others' pair loads are in their incidence
+// slots, their wall loads at the contacts.
 struct ContactLoads {
   const Incidence& incidence;
   const ContactResults& pairs;
   const ContactResults& walls;
-  bool pair_loads_summed;
-  ChunkSums& chunk_sums;
+  const SphereChunks& chunks;
 };
 
 // Force and torque on each sphere of body i, summed over its row of the incidence list (stored in
-// the sphere arrays), then onto the body with gravity: torques about the body's centre.
-// kOneSphereEach: every body is one sphere, sphere i (the loop over a body's spheres compiles
-// away).
-template <bool kOneSphereEach>
+// the sphere arrays) where the pass did not, then onto the body with gravity: torques about the
+// body's centre. kOneSphereEach: every body is one sphere, sphere i (the loop over a body's
+// spheres compiles away). kEverySphereSummed: the pass added every sphere's loads (SphereSums,
+// one thread).
+template <bool kOneSphereEach, bool kEverySphereSummed>
 POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
                                                  const Vector3& gravity_m_per_s2,
                                                  SphereArrays& spheres, BodyArrays& bodies,
@@ -48,24 +47,17 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
   const int count = kOneSphereEach ? 1 : bodies.sphere_count[i];
   for (int s = first; s < first + count; ++s) {
     const Vector3 arm = spheres.position_m.col(s) - bodies.position_m.col(i);
-    if (loads.pair_loads_summed) {  // walls included: the sphere's sums are complete
+    if (kEverySphereSummed || loads.chunks.in_one_chunk[s]) {  // the sums are complete
       body_force += spheres.force_n.col(s);
       body_torque += spheres.torque_n_m.col(s) + cross(arm, spheres.force_n.col(s));
       continue;
     }
     Vector3 force = Vector3::Zero();
     Vector3 torque = Vector3::Zero();
-    if (loads.chunk_sums.in_one_chunk[s]) {
-      force = loads.chunk_sums.force_n.col(s);
-      torque = loads.chunk_sums.torque_n_m.col(s);
-      loads.chunk_sums.force_n.col(s).setZero();
-      loads.chunk_sums.torque_n_m.col(s).setZero();
-    } else {
-      for (std::int32_t slot = loads.incidence.pair_first[s];
-           slot < loads.incidence.pair_first[s + 1]; ++slot) {
-        force += loads.pairs.force_n.col(slot);
-        torque += loads.pairs.torque_n_m.col(slot);
-      }
+    for (std::int32_t slot = loads.incidence.pair_first[s];
+         slot < loads.incidence.pair_first[s + 1]; ++slot) {
+      force += loads.pairs.force_n.col(slot);
+      torque += loads.pairs.torque_n_m.col(slot);
     }
     for (std::int32_t k = loads.incidence.wall_first[s]; k < loads.incidence.wall_first[s + 1];
          ++k) {

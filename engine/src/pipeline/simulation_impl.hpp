@@ -78,7 +78,7 @@ struct Simulation::Impl {
   std::vector<contact::RollingHistory> wall_rolling;  // likewise
   ContactResults wall_results;
   Incidence incidence;
-  ChunkSums chunk_sums;  // sorted again after each rebuild, for the pass's chunk count
+  SphereChunks sphere_chunks;  // sorted again after each rebuild, for the pass's chunk count
   bool pair_loads_in_spheres = false;  // the last pass scattered them (SphereSums), not into slots
   bool slot_loads_current = true;  // the slots hold the last pass's loads (false after a scatter)
   Eigen::Matrix3Xd reference_position_m;  // sphere positions at the last rebuild
@@ -174,6 +174,10 @@ struct Simulation::Impl {
 
   void gather();  // every sphere's position and velocity from its body
   POWDERDEM_LOOP_BODY void gather_body(std::int64_t i);
+  void clear_sphere_loads(std::int64_t first, std::int64_t end);  // spheres [first, end)
+  void sort_sphere_chunks(int chunks) {
+    sphere_chunks.sort(spheres.size(), pairs, wall_candidates.sphere, chunks);
+  }
   void reduce_contacts(bool then_kick);
   bool every_body_a_sphere();
   double blade_x_m() const { return blade ? blade->front_x_m() : 0.0; }

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <sstream>
 
@@ -71,10 +72,11 @@ void Simulation::Impl::move_blade() {
   walls.back() = blade->wall(time_s);
 }
 
-// The first half kick and the drift of every body, its spheres gathered, and on the way the
-// first body to leave the domain and the largest sphere displacement since the lists were built.
-// One parallel region: each chunk of bodies runs the four loops over its own bodies and their
-// spheres (separate loops, so that each stays a tight one).
+// The first half kick and the drift of every body, its spheres gathered (their load sums
+// cleared for the contact pass), and on the way the first body to leave the domain and the
+// largest sphere displacement since the lists were built. One parallel region: each chunk of
+// bodies runs the loops over its own bodies and their spheres (separate loops, so that each
+// stays a tight one).
 void Simulation::Impl::kick_drift_gather() {
   const Eigen::Index n = bodies.size();
   // The reference positions belong to the current lists; stale lists are rebuilt anyway.
@@ -95,6 +97,7 @@ void Simulation::Impl::kick_drift_gather() {
       own(bodies.position_m) += dt_s * own(bodies.velocity_m_per_s);
       own(spheres.position_m) = own(bodies.position_m);
       own(spheres.velocity_m_per_s) = own(bodies.velocity_m_per_s);
+      clear_sphere_loads(range.begin, range.end);
     } else {
       for (std::int64_t i = range.begin; i < range.end; ++i) {
         half_kick_body(bodies, half_dt_s, i);
@@ -148,10 +151,19 @@ void Simulation::Impl::advance_clock() {
   ++step;
 }
 
+// memset's wide stores: Eigen's setZero writes 16 bytes at a time, and this runs every step.
+void Simulation::Impl::clear_sphere_loads(std::int64_t first, std::int64_t end) {
+  const auto count = static_cast<std::size_t>(3 * (end - first));
+  std::memset(spheres.force_n.col(first).data(), 0, sizeof(double) * count);
+  std::memset(spheres.torque_n_m.col(first).data(), 0, sizeof(double) * count);
+}
+
 // A sphere's world position and velocity: its body's, plus for a clump the rotated offset
-// arm a = R offset and omega x a.
+// arm a = R offset and omega x a; its load sums cleared for the contact pass.
 POWDERDEM_LOOP_BODY inline void Simulation::Impl::gather_body(std::int64_t i) {
   const int first = bodies.first_sphere[i];
+  spheres.force_n.middleCols(first, bodies.sphere_count[i]).setZero();
+  spheres.torque_n_m.middleCols(first, bodies.sphere_count[i]).setZero();
   if (bodies.shape[i] < 0) {
     spheres.position_m.col(first) = bodies.position_m.col(i);
     spheres.velocity_m_per_s.col(first) = bodies.velocity_m_per_s.col(i);
