@@ -2,6 +2,7 @@
 add_library(powderdem_engine
   src/contact/collision.cpp
   src/core/parallel.cpp
+  src/core/thread_team.cpp
   src/contact/material_pairs.cpp
   src/insertion/cancellation.cpp
   src/insertion/estimates.cpp
@@ -26,7 +27,8 @@ add_library(powderdem_engine
 target_include_directories(powderdem_engine
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(powderdem_engine PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
+find_package(Threads REQUIRED)
+target_link_libraries(powderdem_engine PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX Threads::Threads)
 powderdem_warnings(powderdem_engine)
 
 # Internal headers, for the unit tests of the kernels and lists.

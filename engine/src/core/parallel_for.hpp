@@ -1,5 +1,6 @@
 #pragma once
-// The engine's loops over particles and contacts, spread over threads with OpenMP. Every loop
+// The engine's loops over particles and contacts, spread over the calling thread's team
+// (core/thread_team.hpp). Every loop
 // writes each output element from exactly one iteration, and reductions combine per-chunk
 // results in chunk order with operations that do not depend on grouping (integer sums, maxima
 // with the first index winning ties): the bits never depend on the thread count.
@@ -8,9 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
+#include "core/thread_team.hpp"
 
 namespace powderdem {
 
@@ -35,49 +34,39 @@ inline IndexRange chunk_range(std::int64_t n, int chunk, int chunks) {
 // parallel_for calls body(i) for i in [0, n) on `threads` threads, statically scheduled. Each
 // thread runs a plain loop over its own contiguous range, on its own copy of the body (a
 // closure of references): GCC keeps the copy's references in registers, whereas a loop written
-// inside the OpenMP region reaches every capture through the region's shared data and ran 1.6
+// inside an OpenMP region reached every capture through the region's shared data and ran 1.6
 // times slower. One thread runs the loop in the caller.
 template <class Body>
 void run_range(Body body, IndexRange range) {
   for (std::int64_t i = range.begin; i < range.end; ++i) body(i);
 }
 
+// Calls body(chunk) for chunk in [0, chunks), each on its own thread of the caller's team.
+template <class Body>
+void for_each_chunk(int chunks, const Body& body) {
+  ThreadTeam* team = chunks > 1 ? ThreadTeam::of_this_thread() : nullptr;
+  if (team == nullptr) {
+    for (int chunk = 0; chunk < chunks; ++chunk) body(chunk);
+    return;
+  }
+  team->run(
+      chunks,
+      [](const void* context, int chunk) {
+        Body own = *static_cast<const Body*>(context);  // see run_range
+        own(chunk);
+      },
+      &body);
+}
+
 template <class Body>
 void parallel_for(int threads, std::int64_t n, const Body& body) {
   const int team = team_size(threads, n);
-  if (team == 1) {
-    run_range(body, IndexRange{0, n});
-    return;
-  }
-#pragma omp parallel num_threads(team)
-  {
-#ifdef _OPENMP
-    const std::int64_t part = omp_get_thread_num();
-    const std::int64_t parts = omp_get_num_threads();
-#else
-    const std::int64_t part = 0, parts = 1;
-#endif
-    run_range(body, chunk_range(n, static_cast<int>(part), static_cast<int>(parts)));
-  }
+  for_each_chunk(team, [&](int part) { run_range(body, chunk_range(n, part, team)); });
 }
 
 // How many chunks parallel_chunks splits n elements into.
 inline int chunk_count(int threads, std::int64_t n) {
   return std::max<int>(1, static_cast<int>(std::min<std::int64_t>(team_size(threads, n), n)));
-}
-
-// Calls body(chunk) for chunk in [0, chunks), each on its own thread.
-template <class Body>
-void for_each_chunk(int chunks, const Body& body) {
-  if (chunks == 1) {
-    body(0);
-    return;
-  }
-#pragma omp parallel for schedule(static, 1) num_threads(chunks)
-  for (int chunk = 0; chunk < chunks; ++chunk) {
-    Body own = body;  // see run_range
-    own(chunk);
-  }
 }
 
 // Splits [0, n) into chunk_count(threads, n) contiguous chunks and calls body(chunk, begin, end)

@@ -1,0 +1,130 @@
+#include "core/thread_team.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+
+#include <immintrin.h>
+
+namespace powderdem {
+namespace {
+
+// How long a member waits for the next call, or the leader for the members, before it sleeps.
+// A step's calls come microseconds apart; a server's run may wait between requests for seconds.
+// OMP_WAIT_POLICY=passive (the test suite sets it, where several tests share the cores) sleeps
+// at once, as OpenMP's passive threads do; so does a team with more threads than the machine
+// has, where a spinning member would keep the one it waits for off its core.
+std::chrono::nanoseconds spin_time(std::size_t team_threads) {
+  static const bool passive = [] {
+    const char* policy = std::getenv("OMP_WAIT_POLICY");
+    return policy != nullptr && strcasecmp(policy, "passive") == 0;
+  }();
+  if (passive || team_threads > std::max(1U, std::thread::hardware_concurrency())) {
+    return std::chrono::nanoseconds(0);
+  }
+  return std::chrono::nanoseconds(200'000);
+}
+
+// Spins while `busy()` for at most `limit`; returns whether it is still busy.
+template <class Busy>
+bool spin_while(std::int64_t limit_ns, const Busy& busy) {
+  const std::chrono::nanoseconds limit(limit_ns);
+  if (limit.count() == 0) return busy();
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    for (int k = 0; k < 64; ++k) {
+      if (!busy()) return false;
+      _mm_pause();
+    }
+    if (std::chrono::steady_clock::now() - start > limit) return busy();
+  }
+}
+
+thread_local bool serving_a_team = false;
+
+}  // namespace
+
+ThreadTeam* ThreadTeam::of_this_thread() {
+  if (serving_a_team) return nullptr;
+  thread_local std::unique_ptr<ThreadTeam> team = std::make_unique<ThreadTeam>();
+  return team.get();
+}
+
+ThreadTeam::~ThreadTeam() {
+  {
+    const std::lock_guard lock(mutex_);
+    stopping_ = true;
+    generation_.fetch_add(1);
+  }
+  wake_.notify_all();
+  for (std::thread& member : members_) member.join();
+}
+
+void ThreadTeam::run(int chunks, ChunkCall call, const void* context) {
+  if (leading_) {
+    for (int chunk = 0; chunk < chunks; ++chunk) call(context, chunk);
+    return;
+  }
+  leading_ = true;
+  while (static_cast<int>(members_.size()) < chunks - 1) {
+    const int member = static_cast<int>(members_.size()) + 1;
+    const std::uint32_t current = generation_.load(std::memory_order_relaxed);
+    members_.emplace_back([this, member, current] { serve(member, current); });
+    spin_ns_.store(spin_time(members_.size() + 1).count(), std::memory_order_relaxed);
+  }
+  call_ = call;
+  context_ = context;
+  chunks_ = chunks;
+  busy_.store(static_cast<int>(members_.size()), std::memory_order_relaxed);
+  generation_.fetch_add(1);  // seq_cst: ordered before the read of sleepers_ (wake_members)
+  wake_members();
+  call(context, 0);
+  wait_for_members();
+  leading_ = false;
+}
+
+// A member that found no new generation counted itself in sleepers_ before it looked again under
+// the mutex; the generation moved on before sleepers_ was read here. So either it sees the new
+// generation, or it is counted and woken.
+void ThreadTeam::wake_members() {
+  if (sleepers_.load() == 0) return;
+  { const std::lock_guard lock(mutex_); }
+  wake_.notify_all();
+}
+
+void ThreadTeam::wait_for_members() {
+  const auto busy = [this] { return busy_.load(std::memory_order_acquire) != 0; };
+  if (!spin_while(spin_ns_.load(std::memory_order_relaxed), busy)) return;
+  std::unique_lock lock(mutex_);
+  leader_sleeping_.store(true);
+  done_.wait(lock, [&] { return !busy(); });
+  leader_sleeping_.store(false, std::memory_order_relaxed);
+}
+
+void ThreadTeam::serve(int member, std::uint32_t seen) {
+  serving_a_team = true;
+  for (;;) {
+    const auto idle = [&] { return generation_.load(std::memory_order_acquire) == seen; };
+    if (spin_while(spin_ns_.load(std::memory_order_relaxed), idle)) {
+      sleepers_.fetch_add(1);
+      {
+        std::unique_lock lock(mutex_);
+        wake_.wait(lock, [&] { return generation_.load() != seen; });
+      }
+      sleepers_.fetch_sub(1, std::memory_order_relaxed);
+    }
+    seen = generation_.load(std::memory_order_acquire);
+    if (stopping_) return;
+    if (member < chunks_) call_(context_, member);
+    // seq_cst: ordered before the read of leader_sleeping_, which the leader set before it
+    // looked at busy_ again under the mutex.
+    if (busy_.fetch_sub(1) == 1 && leader_sleeping_.load()) {
+      { const std::lock_guard lock(mutex_); }
+      done_.notify_one();
+    }
+  }
+}
+
+}  // namespace powderdem

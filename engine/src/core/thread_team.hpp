@@ -1,0 +1,59 @@
+#pragma once
+// The threads that run the engine's parallel loops: each calling thread (the CLI's, or each run's
+// in the server) has a team of its own, which it leads. A call hands chunk c of a loop to member
+// c, runs chunk 0 itself and returns when all are done. Between calls the members spin for a
+// while, then sleep: a step calls several times, microseconds apart. On two threads of the
+// 2-core VM the benchmarks ran on, an OpenMP parallel region costs 2.8 us to start and join, a
+// call of this team 1.0-1.2 us (docs/benchmarks.md, "Fifth pass"), and a falling 5,000-sphere bed
+// makes three such calls in each 80 us step. The thread count still comes from OpenMP
+// (powderdem/parallel.hpp): OMP_NUM_THREADS, else every core.
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace powderdem {
+
+class ThreadTeam {
+ public:
+  using ChunkCall = void (*)(const void* context, int chunk);
+
+  // The calling thread's team; null on a member. A loop inside a loop runs serially, on a member
+  // and on the leader alike, as OpenMP runs nested regions by default.
+  static ThreadTeam* of_this_thread();
+
+  ThreadTeam() = default;
+  ThreadTeam(const ThreadTeam&) = delete;
+  ThreadTeam& operator=(const ThreadTeam&) = delete;
+  ~ThreadTeam();
+
+  // call(context, c) for c in [0, chunks), chunk 0 on the calling thread. The calls must not
+  // throw.
+  void run(int chunks, ChunkCall call, const void* context);
+
+ private:
+  void serve(int member, std::uint32_t seen);
+  void wake_members();
+  void wait_for_members();
+
+  std::vector<std::thread> members_;
+  // What the members read once the generation moves on.
+  ChunkCall call_ = nullptr;
+  const void* context_ = nullptr;
+  int chunks_ = 0;
+  alignas(64) std::atomic<std::uint32_t> generation_{0};
+  alignas(64) std::atomic<int> busy_{0};  // members not yet done with the current generation
+  std::atomic<int> sleepers_{0};
+  std::atomic<std::int64_t> spin_ns_{0};  // how long to spin before sleeping (spin_time)
+  std::atomic<bool> leader_sleeping_{false};
+  bool leading_ = false;   // in run(): a call from inside a chunk runs serially
+  bool stopping_ = false;  // read by the members under mutex_, or after a generation
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::condition_variable done_;
+};
+
+}  // namespace powderdem
