@@ -56,7 +56,7 @@ ThreadTeam::~ThreadTeam() {
   {
     const std::lock_guard lock(mutex_);
     stopping_ = true;
-    generation_.fetch_add(1);
+    dispatch_.generation.fetch_add(1);
   }
   wake_.notify_all();
   for (std::thread& member : members_) member.join();
@@ -68,20 +68,23 @@ void ThreadTeam::run(int chunks, ChunkCall call, const void* context) {
     return;
   }
   leading_ = true;
+  const std::uint32_t current = dispatch_.generation.load(std::memory_order_relaxed);
   while (static_cast<int>(members_.size()) < chunks - 1) {
     const int member = static_cast<int>(members_.size()) + 1;
-    const std::uint32_t current = generation_.load(std::memory_order_relaxed);
-    members_.emplace_back([this, member, current] { serve(member, current); });
+    done_.push_back(std::make_unique<Done>());
+    Done* done = done_.back().get();
+    done->generation.store(current, std::memory_order_relaxed);
+    members_.emplace_back([this, member, current, done] { serve(member, current, *done); });
     spin_ns_.store(spin_time(members_.size() + 1).count(), std::memory_order_relaxed);
   }
-  call_ = call;
-  context_ = context;
-  chunks_ = chunks;
-  busy_.store(static_cast<int>(members_.size()), std::memory_order_relaxed);
-  generation_.fetch_add(1);  // seq_cst: ordered before the read of sleepers_ (wake_members)
+  dispatch_.chunks = chunks;
+  dispatch_.call = call;
+  dispatch_.context = context;
+  // seq_cst: ordered before the read of sleepers_ (wake_members).
+  const std::uint32_t generation = dispatch_.generation.fetch_add(1) + 1;
   wake_members();
   call(context, 0);
-  wait_for_members();
+  wait_for_members(generation);
   leading_ = false;
 }
 
@@ -94,35 +97,41 @@ void ThreadTeam::wake_members() {
   wake_.notify_all();
 }
 
-void ThreadTeam::wait_for_members() {
-  const auto busy = [this] { return busy_.load(std::memory_order_acquire) != 0; };
+void ThreadTeam::wait_for_members(std::uint32_t generation) {
+  const auto busy = [&] {
+    for (const std::unique_ptr<Done>& done : done_) {
+      if (done->generation.load(std::memory_order_acquire) != generation) return true;
+    }
+    return false;
+  };
   if (!spin_while(spin_ns_.load(std::memory_order_relaxed), busy)) return;
   std::unique_lock lock(mutex_);
   leader_sleeping_.store(true);
-  done_.wait(lock, [&] { return !busy(); });
+  finished_.wait(lock, [&] { return !busy(); });
   leader_sleeping_.store(false, std::memory_order_relaxed);
 }
 
-void ThreadTeam::serve(int member, std::uint32_t seen) {
+void ThreadTeam::serve(int member, std::uint32_t seen, Done& done) {
   serving_a_team = true;
   for (;;) {
-    const auto idle = [&] { return generation_.load(std::memory_order_acquire) == seen; };
+    const auto idle = [&] { return dispatch_.generation.load(std::memory_order_acquire) == seen; };
     if (spin_while(spin_ns_.load(std::memory_order_relaxed), idle)) {
       sleepers_.fetch_add(1);
       {
         std::unique_lock lock(mutex_);
-        wake_.wait(lock, [&] { return generation_.load() != seen; });
+        wake_.wait(lock, [&] { return dispatch_.generation.load() != seen; });
       }
       sleepers_.fetch_sub(1, std::memory_order_relaxed);
     }
-    seen = generation_.load(std::memory_order_acquire);
+    seen = dispatch_.generation.load(std::memory_order_acquire);
     if (stopping_) return;
-    if (member < chunks_) call_(context_, member);
+    if (member < dispatch_.chunks) dispatch_.call(dispatch_.context, member);
     // seq_cst: ordered before the read of leader_sleeping_, which the leader set before it
-    // looked at busy_ again under the mutex.
-    if (busy_.fetch_sub(1) == 1 && leader_sleeping_.load()) {
+    // looked at the members again under the mutex.
+    done.generation.store(seen);
+    if (leader_sleeping_.load()) {
       { const std::lock_guard lock(mutex_); }
-      done_.notify_one();
+      finished_.notify_one();
     }
   }
 }

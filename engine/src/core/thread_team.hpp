@@ -4,13 +4,14 @@
 // c, runs chunk 0 itself and returns when all are done. Between calls the members spin for a
 // while, then sleep: a step calls several times, microseconds apart. On two threads of the
 // 2-core VM the benchmarks ran on, an OpenMP parallel region costs 2.8 us to start and join, a
-// call of this team 1.0-1.2 us (docs/benchmarks.md, "Fifth pass"), and a falling 5,000-sphere bed
-// makes three such calls in each 80 us step. The thread count still comes from OpenMP
+// call of this team 0.8 us (docs/benchmarks.md, "Fifth pass"), and a falling 5,000-sphere bed
+// makes three such calls in each 75 us step. The thread count still comes from OpenMP
 // (powderdem/parallel.hpp): OMP_NUM_THREADS, else every core.
 
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -35,17 +36,26 @@ class ThreadTeam {
   void run(int chunks, ChunkCall call, const void* context);
 
  private:
-  void serve(int member, std::uint32_t seen);
+  struct Done;
+  void serve(int member, std::uint32_t seen, Done& done);
   void wake_members();
-  void wait_for_members();
+  void wait_for_members(std::uint32_t generation);
 
+  // What the members read once the generation moves on: one cache line, so that a call moves
+  // one line to each member and, when it is done, one line of the member's back.
+  struct alignas(64) Dispatch {
+    std::atomic<std::uint32_t> generation{0};
+    int chunks = 0;
+    ChunkCall call = nullptr;
+    const void* context = nullptr;
+  };
+  struct alignas(64) Done {
+    std::atomic<std::uint32_t> generation;  // the last one this member finished
+  };
+
+  Dispatch dispatch_;
+  std::vector<std::unique_ptr<Done>> done_;  // per member (member m at m - 1)
   std::vector<std::thread> members_;
-  // What the members read once the generation moves on.
-  ChunkCall call_ = nullptr;
-  const void* context_ = nullptr;
-  int chunks_ = 0;
-  alignas(64) std::atomic<std::uint32_t> generation_{0};
-  alignas(64) std::atomic<int> busy_{0};  // members not yet done with the current generation
   std::atomic<int> sleepers_{0};
   std::atomic<std::int64_t> spin_ns_{0};  // how long to spin before sleeping (spin_time)
   std::atomic<bool> leader_sleeping_{false};
@@ -53,7 +63,7 @@ class ThreadTeam {
   bool stopping_ = false;  // read by the members under mutex_, or after a generation
   std::mutex mutex_;
   std::condition_variable wake_;
-  std::condition_variable done_;
+  std::condition_variable finished_;
 };
 
 }  // namespace powderdem

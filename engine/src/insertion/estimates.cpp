@@ -130,8 +130,8 @@ double estimated_particle_count(const SimulationConfig& config) {
 
 double estimated_memory_bytes(const SceneSize& size) {
   constexpr double kBodyBytes = 250.0;
-  // The sphere arrays (170 bytes) and the parallel contact pass's chunk sums (49).
-  constexpr double kSphereBytes = 220.0;
+  // The sphere arrays (170 bytes) and the parallel contact pass's one-chunk flag (1).
+  constexpr double kSphereBytes = 171.0;
   // List entry, key and history (80 bytes) and the contact pass's results (121 bytes).
   constexpr double kPairBytes = 200.0;
   // The pair table's entry (56 bytes) and, with heat, the conductivity and emissivity.
