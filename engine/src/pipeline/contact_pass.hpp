@@ -119,6 +119,27 @@ struct WallCandidates {
   std::size_t size() const { return sphere.size(); }
 };
 
+// The wall candidates chunk c of a pass over `pairs` takes: those of the spheres from the first
+// pair's a of chunk c on, to the first pair's a of chunk c + 1. The pairs run in the list's
+// order, nearly ascending in a, so each chunk's walls belong to about the spheres its pairs do,
+// and a sphere's pair and wall loads fall in the same chunk far more often than with the walls
+// split by count.
+inline IndexRange wall_chunk_range(const WallCandidates& walls, const neighbor::SpherePairs& pairs,
+                                   int chunk, int chunks) {
+  const auto wall_count = static_cast<std::int64_t>(walls.size());
+  const auto pair_count = static_cast<std::int64_t>(pairs.size());
+  if (pair_count == 0) return chunk_range(wall_count, chunk, chunks);
+  auto first_wall = [&](int c) -> std::int64_t {
+    if (c == 0) return 0;
+    if (c == chunks) return wall_count;
+    const std::int32_t sphere = pairs.a[chunk_range(pair_count, c, chunks).begin];
+    return std::lower_bound(walls.sphere.begin(), walls.sphere.end(), sphere) -
+           walls.sphere.begin();
+  };
+  const std::int64_t begin = first_wall(chunk);
+  return {begin, std::max(begin, first_wall(chunk + 1))};
+}
+
 // The spheres whose listed pairs and wall candidates all fall in one chunk of a parallel pass:
 // that chunk alone adds their loads, pairs in ascending k and then walls, onto the spheres' sums
 // (cleared before the pass, with the gather), the additions the serial scatter makes. Only the
@@ -130,7 +151,7 @@ struct SphereChunks {
   int chunks = 0;  // the pass's chunk count the spheres were sorted for; 0: not yet
 
   void sort(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
-            const std::vector<std::int32_t>& wall_sphere, int pass_chunks);
+            const WallCandidates& walls, int pass_chunks);
 };
 
 // Where a pair's loads go. Into its incidence slots, or onto the sums of a sphere in one chunk
@@ -336,7 +357,6 @@ void evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
                        const WallContacts& walls, Loads loads, std::span<OverlapScan> pair_scans) {
   const int chunks = static_cast<int>(pair_scans.size());
   const auto pair_count = static_cast<std::int64_t>(pairs.pairs.size());
-  const auto wall_count = static_cast<std::int64_t>(walls.candidates.size());
   for_each_chunk(chunks, [&](int chunk) {
     OverlapScan scan;
     run_range(
@@ -351,7 +371,7 @@ void evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
           contact_pass::wall<Law>(in, walls.candidates, walls.walls, walls.history[k],
                                   walls.rolling, walls.results, loads, k);
         },
-        chunk_range(wall_count, chunk, chunks));
+        wall_chunk_range(walls.candidates, pairs.pairs, chunk, chunks));
   });
 }
 

@@ -19,10 +19,9 @@ void Incidence::build(std::int64_t sphere_count, const neighbor::SpherePairs& pa
 }
 
 void SphereChunks::sort(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
-                        const std::vector<std::int32_t>& wall_sphere, int pass_chunks) {
+                        const WallCandidates& walls, int pass_chunks) {
   const auto n = static_cast<std::size_t>(sphere_count);
   const auto pair_count = static_cast<std::int64_t>(pairs.size());
-  const auto wall_count = static_cast<std::int64_t>(wall_sphere.size());
   in_one_chunk.assign(n, 1);
   std::vector<int> chunk_of(n, -1);
   auto note = [&](std::int32_t s, int chunk) {
@@ -35,8 +34,8 @@ void SphereChunks::sort(std::int64_t sphere_count, const neighbor::SpherePairs& 
       note(pairs.a[k], chunk);
       note(pairs.b[k], chunk);
     }
-    const IndexRange wall_range = chunk_range(wall_count, chunk, pass_chunks);
-    for (std::int64_t k = wall_range.begin; k < wall_range.end; ++k) note(wall_sphere[k], chunk);
+    const IndexRange wall_range = wall_chunk_range(walls, pairs, chunk, pass_chunks);
+    for (std::int64_t k = wall_range.begin; k < wall_range.end; ++k) note(walls.sphere[k], chunk);
   }
   chunks = pass_chunks;
 }

@@ -176,7 +176,7 @@ struct Simulation::Impl {
   POWDERDEM_LOOP_BODY void gather_body(std::int64_t i);
   void clear_sphere_loads(std::int64_t first, std::int64_t end);  // spheres [first, end)
   void sort_sphere_chunks(int chunks) {
-    sphere_chunks.sort(spheres.size(), pairs, wall_candidates.sphere, chunks);
+    sphere_chunks.sort(spheres.size(), pairs, wall_candidates, chunks);
   }
   void reduce_contacts(bool then_kick);
   bool every_body_a_sphere();
