@@ -1,0 +1,63 @@
+// Which spheres a parallel contact pass sums in one chunk: those whose listed pairs and wall
+// candidates all fall in the same chunk. Each chunk takes the wall candidates of the spheres its
+// pairs start at. A sphere left out of the rule would be written by two chunks.
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "pipeline/contact_pass.hpp"
+
+namespace powderdem {
+namespace {
+
+// Two chunks: pairs 0-1 start at sphere 0, pairs 2-3 at sphere 3.
+neighbor::SpherePairs four_pairs() {
+  neighbor::SpherePairs pairs;
+  for (const auto [a, b] : {std::pair{0, 1}, {0, 4}, {3, 5}, {3, 6}}) {
+    pairs.add(a, b, Vector3::Zero());
+  }
+  return pairs;
+}
+
+TEST(SphereChunks, EachChunkTakesTheWallsOfTheSpheresItsPairsStartAt) {
+  const neighbor::SpherePairs pairs = four_pairs();
+  WallCandidates walls;
+  walls.sphere = {1, 2, 3, 4, 6};
+  walls.wall = {0, 0, 0, 0, 0};
+  const IndexRange first = wall_chunk_range(walls, pairs, 0, 2);
+  const IndexRange second = wall_chunk_range(walls, pairs, 1, 2);
+  EXPECT_EQ(first.begin, 0);
+  EXPECT_EQ(first.end, 2);  // spheres 1 and 2, below sphere 3
+  EXPECT_EQ(second.begin, 2);
+  EXPECT_EQ(second.end, 5);
+  const IndexRange all = wall_chunk_range(walls, pairs, 0, 1);
+  EXPECT_EQ(all.begin, 0);
+  EXPECT_EQ(all.end, 5);
+}
+
+TEST(SphereChunks, ASphereWhosePairsAndWallsFallInTwoChunksGoesThroughSlots) {
+  const neighbor::SpherePairs pairs = four_pairs();
+  WallCandidates walls;
+  walls.sphere = {1, 3, 4};  // sphere 4's pair is in chunk 0, its wall in chunk 1
+  walls.wall = {0, 0, 0};
+  SphereChunks chunks;
+  chunks.sort(8, pairs, walls, 2);
+  EXPECT_EQ(chunks.chunks, 2);
+  // Sphere 7 has neither pairs nor walls: nothing to add, so any chunk "has" it.
+  EXPECT_EQ(chunks.in_one_chunk, (std::vector<std::uint8_t>{1, 1, 1, 1, 0, 1, 1, 1}));
+  chunks.sort(8, pairs, walls, 1);  // one chunk has every sphere
+  EXPECT_EQ(chunks.in_one_chunk, std::vector<std::uint8_t>(8, 1));
+}
+
+TEST(SphereChunks, ASphereWithPairsInBothChunksGoesThroughSlots) {
+  neighbor::SpherePairs pairs;
+  for (const auto [a, b] : {std::pair{0, 2}, {1, 2}, {2, 3}, {2, 4}})
+    pairs.add(a, b, Vector3::Zero());
+  SphereChunks chunks;
+  chunks.sort(5, pairs, WallCandidates{}, 2);
+  EXPECT_EQ(chunks.in_one_chunk, (std::vector<std::uint8_t>{1, 1, 0, 1, 1}));
+}
+
+}  // namespace
+}  // namespace powderdem
