@@ -14,7 +14,7 @@ namespace {
 // Two chunks: pairs 0-1 start at sphere 0, pairs 2-3 at sphere 3.
 neighbor::SpherePairs four_pairs() {
   neighbor::SpherePairs pairs;
-  for (const auto [a, b] : {std::pair{0, 1}, {0, 4}, {3, 5}, {3, 6}}) {
+  for (const auto& [a, b] : {std::pair{0, 1}, {0, 4}, {3, 5}, {3, 6}}) {
     pairs.add(a, b, Vector3::Zero());
   }
   return pairs;
@@ -52,7 +52,7 @@ TEST(SphereChunks, ASphereWhosePairsAndWallsFallInTwoChunksGoesThroughSlots) {
 
 TEST(SphereChunks, ASphereWithPairsInBothChunksGoesThroughSlots) {
   neighbor::SpherePairs pairs;
-  for (const auto [a, b] : {std::pair{0, 2}, {1, 2}, {2, 3}, {2, 4}})
+  for (const auto& [a, b] : {std::pair{0, 2}, {1, 2}, {2, 3}, {2, 4}})
     pairs.add(a, b, Vector3::Zero());
   SphereChunks chunks;
   chunks.sort(5, pairs, WallCandidates{}, 2);
