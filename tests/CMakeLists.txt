@@ -9,7 +9,7 @@ target_include_directories(powderdem_test_support INTERFACE ${CMAKE_CURRENT_SOUR
 target_link_libraries(powderdem_test_support INTERFACE GTest::gtest GTest::gtest_main)
 
 # ctest runs tests side by side (-j): each test stays on one thread unless it asks for more
-# (Simulation::set_threads), so that OpenMP teams do not contend for the cores.
+# (Simulation::set_threads), so that thread teams do not contend for the cores.
 set(powderdem_test_environment "OMP_NUM_THREADS=1")
 
 # powderdem_add_gtest(<name> LABELS <label> SOURCES <file>... [LIBS <target>...]): one label, since
