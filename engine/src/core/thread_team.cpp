@@ -6,16 +6,18 @@
 #include <cstring>
 #include <memory>
 
+#if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
+#endif
 
 namespace powderdem {
 namespace {
 
 // How long a member waits for the next call, or the leader for the members, before it sleeps.
 // A step's calls come microseconds apart; a server's run may wait between requests for seconds.
-// OMP_WAIT_POLICY=passive (the test suite sets it, where several tests share the cores) sleeps
-// at once, as OpenMP's passive threads do; so does a team with more threads than the machine
-// has, where a spinning member would keep the one it waits for off its core.
+// OMP_WAIT_POLICY=passive (for a machine shared with other jobs) sleeps at once, as OpenMP's
+// passive threads do; so does a team with more threads than the machine has, where a spinning
+// member would keep the one it waits for off its core.
 std::chrono::nanoseconds spin_time(std::size_t team_threads) {
   static const bool passive = [] {
     const char* policy = std::getenv("OMP_WAIT_POLICY");
@@ -27,6 +29,15 @@ std::chrono::nanoseconds spin_time(std::size_t team_threads) {
   return std::chrono::nanoseconds(200'000);
 }
 
+// Tells the core that this is a spin-wait (it yields to a sibling hyperthread and saves power).
+inline void pause_in_spin() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
 // Spins while `busy()` for at most `limit`; returns whether it is still busy.
 template <class Busy>
 bool spin_while(std::int64_t limit_ns, const Busy& busy) {
@@ -36,7 +47,7 @@ bool spin_while(std::int64_t limit_ns, const Busy& busy) {
   for (;;) {
     for (int k = 0; k < 64; ++k) {
       if (!busy()) return false;
-      _mm_pause();
+      pause_in_spin();
     }
     if (std::chrono::steady_clock::now() - start > limit) return busy();
   }
