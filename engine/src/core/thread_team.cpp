@@ -70,7 +70,7 @@ ThreadTeam::~ThreadTeam() {
     dispatch_.generation.fetch_add(1);
   }
   wake_.notify_all();
-  for (std::thread& member : members_) member.join();
+  for (const std::unique_ptr<Member>& member : members_) member->thread.join();
 }
 
 void ThreadTeam::run(int chunks, ChunkCall call, const void* context) {
@@ -81,11 +81,10 @@ void ThreadTeam::run(int chunks, ChunkCall call, const void* context) {
   leading_ = true;
   const std::uint32_t current = dispatch_.generation.load(std::memory_order_relaxed);
   while (static_cast<int>(members_.size()) < chunks - 1) {
-    const int member = static_cast<int>(members_.size()) + 1;
-    done_.push_back(std::make_unique<Done>());
-    Done* done = done_.back().get();
-    done->generation.store(current, std::memory_order_relaxed);
-    members_.emplace_back([this, member, current, done] { serve(member, current, *done); });
+    const int index = static_cast<int>(members_.size()) + 1;
+    Member& member = *members_.emplace_back(std::make_unique<Member>());
+    member.finished.store(current, std::memory_order_relaxed);
+    member.thread = std::thread([this, index, current, &member] { serve(index, current, member); });
     spin_ns_.store(spin_time(members_.size() + 1).count(), std::memory_order_relaxed);
   }
   dispatch_.chunks = chunks;
@@ -110,8 +109,8 @@ void ThreadTeam::wake_members() {
 
 void ThreadTeam::wait_for_members(std::uint32_t generation) {
   const auto busy = [&] {
-    for (const std::unique_ptr<Done>& done : done_) {
-      if (done->generation.load(std::memory_order_acquire) != generation) return true;
+    for (const std::unique_ptr<Member>& member : members_) {
+      if (member->finished.load(std::memory_order_acquire) != generation) return true;
     }
     return false;
   };
@@ -122,7 +121,7 @@ void ThreadTeam::wait_for_members(std::uint32_t generation) {
   leader_sleeping_.store(false, std::memory_order_relaxed);
 }
 
-void ThreadTeam::serve(int member, std::uint32_t seen, Done& done) {
+void ThreadTeam::serve(int index, std::uint32_t seen, Member& member) {
   serving_a_team = true;
   for (;;) {
     const auto idle = [&] { return dispatch_.generation.load(std::memory_order_acquire) == seen; };
@@ -136,10 +135,10 @@ void ThreadTeam::serve(int member, std::uint32_t seen, Done& done) {
     }
     seen = dispatch_.generation.load(std::memory_order_acquire);
     if (stopping_) return;
-    if (member < dispatch_.chunks) dispatch_.call(dispatch_.context, member);
+    if (index < dispatch_.chunks) dispatch_.call(dispatch_.context, index);
     // seq_cst: ordered before the read of leader_sleeping_, which the leader set before it
     // looked at the members again under the mutex.
-    done.generation.store(seen);
+    member.finished.store(seen);
     if (leader_sleeping_.load()) {
       { const std::lock_guard lock(mutex_); }
       finished_.notify_one();

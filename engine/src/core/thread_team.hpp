@@ -36,8 +36,8 @@ class ThreadTeam {
   void run(int chunks, ChunkCall call, const void* context);
 
  private:
-  struct Done;
-  void serve(int member, std::uint32_t seen, Done& done);
+  struct Member;
+  void serve(int index, std::uint32_t seen, Member& member);
   void wake_members();
   void wait_for_members(std::uint32_t generation);
 
@@ -49,13 +49,13 @@ class ThreadTeam {
     ChunkCall call = nullptr;
     const void* context = nullptr;
   };
-  struct alignas(64) Done {
-    std::atomic<std::uint32_t> generation;  // the last one this member finished
+  struct alignas(64) Member {
+    std::atomic<std::uint32_t> finished;  // the last generation this member finished
+    std::thread thread;
   };
 
   Dispatch dispatch_;
-  std::vector<std::unique_ptr<Done>> done_;  // per member (member m at m - 1)
-  std::vector<std::thread> members_;
+  std::vector<std::unique_ptr<Member>> members_;  // chunk c runs on members_[c - 1]
   std::atomic<int> sleepers_{0};
   std::atomic<std::int64_t> spin_ns_{0};  // how long to spin before sleeping (spin_time)
   std::atomic<bool> leader_sleeping_{false};

@@ -93,10 +93,11 @@ struct ThermalState {
   Eigen::VectorXd radiation_pair_heat_w;
   Eigen::VectorXd pair_slot_conductance_w_per_k;
   std::vector<std::int32_t> touching_pair_scratch;  // each chunk's touching pairs, in its range
-  // In scenes where every body is one sphere, for each sphere whose contact pairs and wall
-  // contacts all fall in one chunk of the flows' region (SphereChunks::in_one_chunk), its
-  // conduction heat and conductances instead of slots: that chunk adds them in ascending k, the sum
-  // the slots would give. Zeros between updates: the per-body sums take them and clear them.
+  // In scenes where every body is one sphere, for each sphere that SphereChunks::in_one_chunk
+  // (sorted for the flows' chunk count) puts in one chunk, its conduction heat and conductances
+  // instead of slots: that chunk adds them in ascending k, the sum the slots would give. (The rule
+  // also asks for the sphere's wall candidates, which the contact pass sums and these do not.)
+  // Zeros between updates: the per-body sums take them and clear them.
   Eigen::VectorXd sphere_conduction_heat_w;
   Eigen::VectorXd sphere_conductance_w_per_k;
   Eigen::VectorXd sphere_fourth_power_k4;  // T_i^4 of each sphere's body, once per update
