@@ -9,6 +9,7 @@
 // would add them.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -225,27 +226,77 @@ struct SphereSums {
 
 namespace contact_pass {
 
-// `rolling`: the list's rolling springs (laws with rolling resistance only; else null). A pair
-// that touches is noted in `scan`.
+// Pairs are evaluated a block at a time, in two sweeps. The first sweep, free of branches, finds
+// the separation of every pair in the block and lists those within reach, and those that no
+// longer are but were touching. The second evaluates the law for the listed pairs only. In a
+// packed bed about half the candidates are within reach, in a pattern that repeats from step to
+// step but that no predictor holds for a large bed: as one branch per pair, it cost the 20k bed a
+// quarter more per candidate than the 5k bed, whose pattern the predictor had learnt.
+// The block is small enough that the second sweep finds its pairs' data still in cache.
+struct PairBlock {
+  static constexpr int kPairs = 256;
+  std::array<std::int32_t, kPairs> within;   // pair indices k within reach, ascending
+  std::array<Vector3, kPairs> separation_m;  // of within[i]
+  std::array<double, kPairs> distance_squared_m2;
+  std::array<std::int32_t, kPairs> ended;  // out of reach, and in contact or touching before
+  int within_count = 0;
+  int ended_count = 0;
+};
+
+// The first sweep over pairs [begin, end) (at most PairBlock::kPairs).
+template <class Law>
+POWDERDEM_LOOP_BODY inline void sort_by_reach(const ContactInputs& in,
+                                              const neighbor::SpherePairs& pairs,
+                                              const std::vector<contact::ContactHistory>& history,
+                                              const ContactResults& out, std::int64_t begin,
+                                              std::int64_t end, PairBlock& block) {
+  int within = 0;
+  int ended = 0;
+  for (std::int64_t k = begin; k < end; ++k) {
+    const int a = pairs.a[k];
+    const int b = pairs.b[k];
+    const Vector3 separation =
+        in.sphere_position_m.col(b) + pairs.shift_m[k] - in.sphere_position_m.col(a);
+    const double reach =
+        in.sphere_radius_m[a] + in.sphere_radius_m[b] + (Law::adhesion ? in.adhesion_reach_m : 0.0);
+    const double distance_squared = separation.squaredNorm();
+    // Written whether or not they count: the count decides which slots are kept.
+    block.within[within] = static_cast<std::int32_t>(k);
+    block.separation_m[within] = separation;
+    block.distance_squared_m2[within] = distance_squared;
+    const unsigned in_reach = distance_squared < reach * reach;
+    within += static_cast<int>(in_reach);
+    block.ended[ended] = static_cast<std::int32_t>(k);
+    ended += static_cast<int>((in_reach ^ 1u) &
+                              (static_cast<unsigned>(history[k].in_contact) | out.touching[k]));
+  }
+  block.within_count = within;
+  block.ended_count = ended;
+}
+
+// A pair out of reach: its contact ends, and its results and loads become zeros.
+template <class Law, class Loads>
+POWDERDEM_LOOP_BODY inline void end_pair(contact::ContactHistory& h,
+                                         contact::RollingHistory* rolling, Loads& loads,
+                                         std::int64_t k) {
+  if constexpr (Law::rolling) rolling += k;
+  if (h.in_contact) Law::forget(h, rolling);
+  loads.clear(k);
+}
+
+// A pair within reach, its separation from the first sweep. `rolling`: the list's rolling
+// springs (laws with rolling resistance only; else null). A pair that touches is noted in `scan`.
 template <class Law, class Loads>
 POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::SpherePairs& pairs,
                                      contact::ContactHistory& h, contact::RollingHistory* rolling,
                                      ContactResults& out, Loads& loads, OverlapScan& scan,
-                                     std::int64_t k) {
+                                     std::int64_t k, const Vector3& separation,
+                                     double distance_squared) {
   if constexpr (Law::rolling) rolling += k;
   const int a = pairs.a[k];
   const int b = pairs.b[k];
-  const Vector3 separation =
-      in.sphere_position_m.col(b) + pairs.shift_m[k] - in.sphere_position_m.col(a);
   const double ra = in.sphere_radius_m[a];
   const double rb = in.sphere_radius_m[b];
-  const double reach = ra + rb + (Law::adhesion ? in.adhesion_reach_m : 0.0);
-  const double distance_squared = separation.squaredNorm();
-  if (distance_squared >= reach * reach) {
-    if (h.in_contact) Law::forget(h, rolling);
-    loads.clear(k);
-    return;
-  }
   const double distance = std::sqrt(distance_squared);
   const Vector3 normal = separation / distance;
   const double overlap = ra + rb - distance;
@@ -285,6 +336,29 @@ POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::Sp
   out.overlap_m[k] = overlap;
   out.touching[k] = 1;
   scan.note(overlap, std::min(ra, rb), a);
+}
+
+// Pairs [range) a block at a time: the out-of-reach pairs' ends and the within-reach pairs' laws,
+// each in ascending k (the loads of a sphere are added in the order of one sweep over k).
+template <class Law, class Loads>
+POWDERDEM_LOOP_BODY inline void pairs(const ContactInputs& in, const neighbor::SpherePairs& list,
+                                      std::vector<contact::ContactHistory>& history,
+                                      contact::RollingHistory* rolling, ContactResults& out,
+                                      Loads& loads, OverlapScan& scan, IndexRange range) {
+  PairBlock block;
+  for (std::int64_t begin = range.begin; begin < range.end; begin += PairBlock::kPairs) {
+    const std::int64_t end = std::min<std::int64_t>(begin + PairBlock::kPairs, range.end);
+    sort_by_reach<Law>(in, list, history, out, begin, end, block);
+    for (int i = 0; i < block.ended_count; ++i) {
+      const std::int64_t k = block.ended[i];
+      end_pair<Law>(history[k], rolling, loads, k);
+    }
+    for (int i = 0; i < block.within_count; ++i) {
+      const std::int64_t k = block.within[i];
+      pair<Law>(in, list, history[k], rolling, out, loads, scan, k, block.separation_m[i],
+                block.distance_squared_m2[i]);
+    }
+  }
 }
 
 template <class Law, class Loads>
@@ -359,12 +433,8 @@ void evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
   const auto pair_count = static_cast<std::int64_t>(pairs.pairs.size());
   for_each_chunk(chunks, [&](int chunk) {
     OverlapScan scan;
-    run_range(
-        [&](std::int64_t k) POWDERDEM_LOOP_BODY {
-          contact_pass::pair<Law>(in, pairs.pairs, pairs.history[k], pairs.rolling, pairs.results,
-                                  loads, scan, k);
-        },
-        chunk_range(pair_count, chunk, chunks));
+    contact_pass::pairs<Law>(in, pairs.pairs, pairs.history, pairs.rolling, pairs.results, loads,
+                             scan, chunk_range(pair_count, chunk, chunks));
     pair_scans[chunk] = scan;
     run_range(
         [&](std::int64_t k) POWDERDEM_LOOP_BODY {
