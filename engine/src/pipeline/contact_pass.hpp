@@ -227,12 +227,13 @@ struct SphereSums {
 namespace contact_pass {
 
 // Pairs are evaluated a block at a time, in two sweeps. The first sweep, free of branches, finds
-// the separation of every pair in the block and lists those within reach, and those that no
-// longer are but were touching. The second evaluates the law for the listed pairs only. In a
-// packed bed about half the candidates are within reach, in a pattern that repeats from step to
-// step but that no predictor holds for a large bed: as one branch per pair, it cost the 20k bed a
-// quarter more per candidate than the 5k bed, whose pattern the predictor had learnt.
-// The block is small enough that the second sweep finds its pairs' data still in cache.
+// the separation of every pair in the block and lists those within reach, and those out of reach
+// that were in contact or touching. The second evaluates the law for the pairs within reach
+// only. In a packed bed about half the candidates are within reach, in a pattern that repeats
+// from step to step: as one branch per pair, the benchmark machine's predictor learnt it for the
+// settled 5k bed's 17,600 candidates but not for the 20k bed's 70,000, whose pass cost a quarter
+// more per candidate (docs/benchmarks.md, "Sixth pass"). The block (10 KB) is small enough that
+// the second sweep finds its lists and its pairs' data still in the first-level cache.
 struct PairBlock {
   static constexpr int kPairs = 256;
   std::array<std::int32_t, kPairs> within;   // pair indices k within reach, ascending
@@ -260,7 +261,7 @@ POWDERDEM_LOOP_BODY inline void sort_by_reach(const ContactInputs& in,
     const double reach =
         in.sphere_radius_m[a] + in.sphere_radius_m[b] + (Law::adhesion ? in.adhesion_reach_m : 0.0);
     const double distance_squared = separation.squaredNorm();
-    // Written whether or not they count: the count decides which slots are kept.
+    // Written whether or not the pair counts: the count decides which entries are kept.
     block.within[within] = static_cast<std::int32_t>(k);
     block.separation_m[within] = separation;
     block.distance_squared_m2[within] = distance_squared;
@@ -341,10 +342,12 @@ POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::Sp
 // Pairs [range) a block at a time: the out-of-reach pairs' ends and the within-reach pairs' laws,
 // each in ascending k (the loads of a sphere are added in the order of one sweep over k).
 template <class Law, class Loads>
-POWDERDEM_LOOP_BODY inline void pairs(const ContactInputs& in, const neighbor::SpherePairs& list,
-                                      std::vector<contact::ContactHistory>& history,
-                                      contact::RollingHistory* rolling, ContactResults& out,
-                                      Loads& loads, OverlapScan& scan, IndexRange range) {
+POWDERDEM_LOOP_BODY inline void pairs_in_blocks(const ContactInputs& in,
+                                                const neighbor::SpherePairs& list,
+                                                std::vector<contact::ContactHistory>& history,
+                                                contact::RollingHistory* rolling,
+                                                ContactResults& out, Loads& loads,
+                                                OverlapScan& scan, IndexRange range) {
   PairBlock block;
   for (std::int64_t begin = range.begin; begin < range.end; begin += PairBlock::kPairs) {
     const std::int64_t end = std::min<std::int64_t>(begin + PairBlock::kPairs, range.end);
@@ -433,8 +436,8 @@ void evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
   const auto pair_count = static_cast<std::int64_t>(pairs.pairs.size());
   for_each_chunk(chunks, [&](int chunk) {
     OverlapScan scan;
-    contact_pass::pairs<Law>(in, pairs.pairs, pairs.history, pairs.rolling, pairs.results, loads,
-                             scan, chunk_range(pair_count, chunk, chunks));
+    contact_pass::pairs_in_blocks<Law>(in, pairs.pairs, pairs.history, pairs.rolling, pairs.results,
+                                       loads, scan, chunk_range(pair_count, chunk, chunks));
     pair_scans[chunk] = scan;
     run_range(
         [&](std::int64_t k) POWDERDEM_LOOP_BODY {
