@@ -45,11 +45,18 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
   Vector3 body_torque = Vector3::Zero();
   const int first = kOneSphereEach ? static_cast<int>(i) : bodies.first_sphere[i];
   const int count = kOneSphereEach ? 1 : bodies.sphere_count[i];
+  // The torque of a sphere's force about its body's centre. A body of one sphere has it at its
+  // centre (the gather copies the position), so the arm is zero and r x F is +-0 component by
+  // component; a torque sum starts at +0 and so is never -0, and adding +-0 to it changes no bit:
+  // such bodies skip reading the two positions.
+  auto about_centre = [&](int s, const Vector3& torque, const Vector3& force) -> Vector3 {
+    if constexpr (kOneSphereEach) return torque;
+    return torque + cross(Vector3(spheres.position_m.col(s) - bodies.position_m.col(i)), force);
+  };
   for (int s = first; s < first + count; ++s) {
-    const Vector3 arm = spheres.position_m.col(s) - bodies.position_m.col(i);
     if (kEverySphereSummed || loads.chunks.in_one_chunk[s]) {  // the sums are complete
       body_force += spheres.force_n.col(s);
-      body_torque += spheres.torque_n_m.col(s) + cross(arm, spheres.force_n.col(s));
+      body_torque += about_centre(s, spheres.torque_n_m.col(s), spheres.force_n.col(s));
       continue;
     }
     Vector3 force = Vector3::Zero();
@@ -67,7 +74,7 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
     spheres.force_n.col(s) = force;
     spheres.torque_n_m.col(s) = torque;
     body_force += force;
-    body_torque += torque + cross(arm, force);
+    body_torque += about_centre(s, torque, force);
   }
   bodies.force_n.col(i) = body_force;
   bodies.torque_n_m.col(i) = body_torque;
