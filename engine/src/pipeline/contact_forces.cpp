@@ -78,7 +78,8 @@ void Simulation::Impl::reduce_contacts(bool then_kick) {
       reduce.template operator()<kOneSphereEach, false>();
     }
   };
-  if (spheres.size() == body_count) {
+  // Not merely one sphere per body: a clump of one sphere off its centre has an arm.
+  if (every_body_a_sphere()) {
     reduce_summed.template operator()<true>();
   } else {
     reduce_summed.template operator()<false>();

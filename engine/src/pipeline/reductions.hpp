@@ -33,9 +33,9 @@ struct ContactLoads {
 
 // Force and torque on each sphere of body i, summed over its row of the incidence list (stored in
 // the sphere arrays) where the pass did not, then onto the body with gravity: torques about the
-// body's centre. kOneSphereEach: every body is one sphere, sphere i (the loop over a body's
-// spheres compiles away). kEverySphereSummed: the pass added every sphere's loads (SphereSums,
-// one thread).
+// body's centre. kOneSphereEach: every body is a sphere (no clump, not even of one sphere), sphere
+// i (the loop over a body's spheres compiles away). kEverySphereSummed: the pass added every
+// sphere's loads (SphereSums, one thread).
 template <bool kOneSphereEach, bool kEverySphereSummed>
 POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
                                                  const Vector3& gravity_m_per_s2,
@@ -45,10 +45,10 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
   Vector3 body_torque = Vector3::Zero();
   const int first = kOneSphereEach ? static_cast<int>(i) : bodies.first_sphere[i];
   const int count = kOneSphereEach ? 1 : bodies.sphere_count[i];
-  // The torque of a sphere's force about its body's centre. A body of one sphere has it at its
-  // centre (the gather copies the position), so the arm is zero and r x F is +-0 component by
-  // component; a torque sum starts at +0 and so is never -0, and adding +-0 to it changes no bit:
-  // such bodies skip reading the two positions.
+  // The torque of a sphere's force about its body's centre. A sphere body's sphere is at its
+  // centre (the gather copies the position), so the arm is zero and, for a finite force, r x F is
+  // +-0 component by component; a torque sum starts at +0 and so is never -0, and adding +-0 to it
+  // changes no bit: such bodies skip reading the two positions.
   auto about_centre = [&](int s, const Vector3& torque, const Vector3& force) -> Vector3 {
     if constexpr (kOneSphereEach) return torque;
     return torque + cross(Vector3(spheres.position_m.col(s) - bodies.position_m.col(i)), force);

@@ -193,6 +193,34 @@ SimulationConfig clump_bed() {
   return scene.build();
 }
 
+// A clump of one sphere set off its centre of mass (a shape the scene schema allows) is a body
+// with as many spheres as bodies but not a sphere: the substrate's push on its sphere turns it,
+// with the torque r x F about its centre.
+TEST(ClumpOnSubstrate, AOneSphereClumpOffItsCentreIsTurnedByTheSubstrate) {
+  ClumpShape offset_sphere;
+  offset_sphere.name = "offset sphere";
+  offset_sphere.sphere_offset = {Vector3(0.3, 0.0, 0.0)};
+  offset_sphere.sphere_radius = {0.5};
+  offset_sphere.bounding_radius = 0.8;
+  test::SceneBuilder scene;
+  scene.substrate(393.0);
+  const int clumps = scene.add_clump_population({offset_sphere});
+  // The sphere (radius kRadius, 0.6 kRadius to the body's +x) 0.1 um into the substrate.
+  scene.clump(clumps, 0, Vector3(-0.6 * kRadius, 0.0, kRadius - 0.1e-6),
+              Eigen::Quaterniond::Identity(), Vector3::Zero(), Vector3::Zero());
+  const Simulation sim(scene.build());
+  const SphereArrays& spheres = sim.spheres();
+  const BodyArrays& bodies = sim.bodies();
+  ASSERT_EQ(spheres.size(), 1);
+  const Vector3 force = spheres.force_n.col(0);
+  ASSERT_GT(force.z(), 0.0);
+  const Vector3 arm = spheres.position_m.col(0) - bodies.position_m.col(0);
+  EXPECT_NEAR(arm.x(), 0.6 * kRadius, 1e-12);
+  const Vector3 expected = spheres.torque_n_m.col(0) + arm.cross(force);
+  EXPECT_NEAR(bodies.torque_n_m(1, 0), -0.6 * kRadius * force.z(), 1e-9 * kRadius * force.z());
+  EXPECT_LT((bodies.torque_n_m.col(0) - expected).norm(), 1e-12 * kRadius * force.norm());
+}
+
 TEST(ClumpBed, OneAndTwoThreadsAndARestartGiveTheSameBits) {
   Simulation one(clump_bed());
   one.set_threads(1);
