@@ -50,14 +50,19 @@ void CellList::bin(const PairQuery& q, int threads) {
   }
   cell_start_[cells] = slot;
   sorted_.resize(n);
+  rank_.resize(n);
   parallel_chunks(threads, n, [&](int chunk, std::int64_t begin, std::int64_t end) {
     std::vector<std::int32_t>& next = chunk_counts_[chunk];
-    for (std::int64_t i = begin; i < end; ++i)
-      sorted_[next[sphere_cell_[i]]++] = static_cast<std::int32_t>(i);
+    for (std::int64_t i = begin; i < end; ++i) {
+      const std::int32_t rank = next[sphere_cell_[i]]++;
+      sorted_[rank] = static_cast<std::int32_t>(i);
+      rank_[i] = rank;
+    }
   });
 }
 
-int CellList::neighbour_cells(const PairQuery& q, int here, std::array<int, 27>& cells) const {
+int CellList::later_neighbour_cells(const PairQuery& q, int here,
+                                    std::array<int, 27>& cells) const {
   const auto [fastest, middle, slowest] = stride_order_;
   std::array<int, 3> cell{};
   cell[fastest] = here % dims_[fastest];
@@ -83,31 +88,98 @@ int CellList::neighbour_cells(const PairQuery& q, int here, std::array<int, 27>&
     }
   }
   std::sort(cells.begin(), cells.begin() + count);
-  return static_cast<int>(std::unique(cells.begin(), cells.begin() + count) - cells.begin());
+  const auto distinct = std::unique(cells.begin(), cells.begin() + count);
+  const auto later = std::upper_bound(cells.begin(), distinct, here);
+  std::copy(later, distinct, cells.begin());
+  return static_cast<int>(distinct - later);
 }
 
-void CellList::search_cells(const PairQuery& q, int first_cell, int end_cell,
-                            SpherePairs& out) const {
-  out.clear();
-  std::array<int, 27> neighbours{};
+void CellList::search_cells(const PairQuery& q, int first_cell, int end_cell, SpherePairs& in_order,
+                            SpherePairs& reversed) const {
+  in_order.clear();
+  reversed.clear();
+  std::array<int, 27> later{};
   for (int here = first_cell; here < end_cell; ++here) {
     if (cell_start_[here] == cell_start_[here + 1]) continue;  // most of a spreading box is air
-    const int count = neighbour_cells(q, here, neighbours);
+    const int count = later_neighbour_cells(q, here, later);
     for (int s = cell_start_[here]; s < cell_start_[here + 1]; ++s) {
       const int i = sorted_[s];
-      const Vector3 xi = q.position_m.col(i);
-      const double ri = q.radius_m[i];
+      // As a full-shell search from the lower index would test it: b's image nearest a.
+      auto test = [&](int j) {
+        if (q.owner[j] == q.owner[i]) return;
+        const int a = std::min(i, j);
+        const int b = std::max(i, j);
+        const Vector3 separation = q.position_m.col(b) - q.position_m.col(a);
+        const Vector3 shift = q.box.image_shift(separation);
+        const double limit = q.radius_m[a] + q.radius_m[b] + q.margin_m;
+        if ((separation + shift).squaredNorm() < limit * limit)
+          (i < j ? in_order : reversed).add(a, b, shift);
+      };
+      for (int t = s + 1; t < cell_start_[here + 1]; ++t) test(sorted_[t]);
       for (int k = 0; k < count; ++k) {
-        for (int t = cell_start_[neighbours[k]]; t < cell_start_[neighbours[k] + 1]; ++t) {
-          const int j = sorted_[t];
-          if (j <= i || q.owner[j] == q.owner[i]) continue;
-          const Vector3 separation = q.position_m.col(j) - xi;
-          const Vector3 shift = q.box.image_shift(separation);
-          const double limit = ri + q.radius_m[j] + q.margin_m;
-          if ((separation + shift).squaredNorm() < limit * limit) out.add(i, j, shift);
-        }
+        for (int t = cell_start_[later[k]]; t < cell_start_[later[k] + 1]; ++t) test(sorted_[t]);
       }
     }
+  }
+}
+
+// A counting sort by the rank of a, then each sphere's few by the rank of b.
+void CellList::sort_reversed(int chunks) {
+  const auto n = rank_.size();
+  reversed_first_.assign(n + 1, 0);
+  std::size_t total = 0;
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    for (const std::int32_t a : chunk_reversed_[chunk].a) ++reversed_first_[rank_[a] + 1];
+    total += chunk_reversed_[chunk].size();
+  }
+  reversed_.resize(total);
+  if (total == 0) return;
+  for (std::size_t r = 0; r < n; ++r) reversed_first_[r + 1] += reversed_first_[r];
+  std::vector<std::int32_t> next(reversed_first_.begin(), reversed_first_.end() - 1);
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    const SpherePairs& part = chunk_reversed_[chunk];
+    for (std::size_t k = 0; k < part.size(); ++k) {
+      const std::int32_t slot = next[rank_[part.a[k]]]++;
+      reversed_.a[slot] = part.a[k];
+      reversed_.b[slot] = part.b[k];
+      reversed_.shift_m[slot] = part.shift_m[k];
+    }
+  }
+  for (std::size_t r = 0; r < n; ++r) {
+    for (std::int32_t k = reversed_first_[r] + 1; k < reversed_first_[r + 1]; ++k) {
+      for (std::int32_t m = k;
+           m > reversed_first_[r] && rank_[reversed_.b[m - 1]] > rank_[reversed_.b[m]]; --m) {
+        std::swap(reversed_.b[m - 1], reversed_.b[m]);
+        std::swap(reversed_.shift_m[m - 1], reversed_.shift_m[m]);
+      }
+    }
+  }
+}
+
+void CellList::merge_chunk(int chunk, std::int32_t first_rank, std::int32_t end_rank,
+                           std::size_t offset, SpherePairs& out) const {
+  const SpherePairs& in_order = chunk_pairs_[chunk];
+  const std::int32_t reversed_end = reversed_first_[end_rank];
+  auto key = [this](const SpherePairs& p, std::size_t k) {
+    return (static_cast<std::uint64_t>(rank_[p.a[k]]) << 32) |
+           static_cast<std::uint32_t>(rank_[p.b[k]]);
+  };
+  std::int32_t r = reversed_first_[first_rank];
+  if (r == reversed_end) {
+    std::copy(in_order.a.begin(), in_order.a.end(), out.a.begin() + offset);
+    std::copy(in_order.b.begin(), in_order.b.end(), out.b.begin() + offset);
+    std::copy(in_order.shift_m.begin(), in_order.shift_m.end(), out.shift_m.begin() + offset);
+    return;
+  }
+  std::size_t i = 0;
+  for (std::size_t o = offset; i < in_order.size() || r < reversed_end; ++o) {
+    const bool reversed_next =
+        r < reversed_end && (i == in_order.size() || key(reversed_, r) < key(in_order, i));
+    const SpherePairs& from = reversed_next ? reversed_ : in_order;
+    const std::size_t k = reversed_next ? static_cast<std::size_t>(r++) : i++;
+    out.a[o] = from.a[k];
+    out.b[o] = from.b[k];
+    out.shift_m[o] = from.shift_m[k];
   }
 }
 
@@ -140,24 +212,29 @@ void CellList::find_pairs(const PairQuery& q, SpherePairs& out) {
     while (c < cells && cell_start_[c] < target) ++c;
     first_cell[chunk] = c;
   }
-  if (chunks == 1) {  // straight into `out`, whose storage is warm from the last search
-    search_cells(q, 0, cells, out);
-    return;
-  }
   chunk_pairs_.resize(chunks);
+  chunk_reversed_.resize(chunks);
   for_each_chunk(chunks, [&](int chunk) {
     chunk_pairs_[chunk].reserve(expected / static_cast<std::size_t>(chunks) * 5 / 4);
-    search_cells(q, first_cell[chunk], first_cell[chunk + 1], chunk_pairs_[chunk]);
+    search_cells(q, first_cell[chunk], first_cell[chunk + 1], chunk_pairs_[chunk],
+                 chunk_reversed_[chunk]);
   });
+  sort_reversed(chunks);
+  if (chunks == 1 && reversed_.size() == 0) {  // the list as found; `out`'s storage is reused
+    std::swap(out, chunk_pairs_[0]);
+    return;
+  }
+  // Chunk c's part of the list: the pairs whose a lies in its run of cells.
+  auto first_rank = [&](int chunk) { return cell_start_[first_cell[chunk]]; };
   std::vector<std::size_t> offset(chunks + 1, 0);
-  for (int chunk = 0; chunk < chunks; ++chunk)
-    offset[chunk + 1] = offset[chunk] + chunk_pairs_[chunk].size();
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    offset[chunk + 1] = offset[chunk] + chunk_pairs_[chunk].size() +
+                        static_cast<std::size_t>(reversed_first_[first_rank(chunk + 1)] -
+                                                 reversed_first_[first_rank(chunk)]);
+  }
   out.resize(offset[chunks]);
   for_each_chunk(chunks, [&](int chunk) {
-    const SpherePairs& part = chunk_pairs_[chunk];
-    std::copy(part.a.begin(), part.a.end(), out.a.begin() + offset[chunk]);
-    std::copy(part.b.begin(), part.b.end(), out.b.begin() + offset[chunk]);
-    std::copy(part.shift_m.begin(), part.shift_m.end(), out.shift_m.begin() + offset[chunk]);
+    merge_chunk(chunk, first_rank(chunk), first_rank(chunk + 1), offset[chunk], out);
   });
 }
 

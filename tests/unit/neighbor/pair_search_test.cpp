@@ -191,6 +191,49 @@ TYPED_TEST(PairSearch, FindsExactlyThePairsWithinReachThroughEveryPeriodicImage)
   }
 }
 
+// The order of the cell list's pairs, which the contact pass sums loads in and the regression
+// records were taken with: a < b, sorted by the traversal rank of a, then of b. That is the order
+// of a full-shell search that keeps j > i; the search visits only half the shell, so where a
+// sphere's index order and its rank order disagree (a body not re-sorted since it moved, a
+// clump's spheres in different cells) it must put the pair back in its place. Random spheres are
+// in no spatial order: most pairs are such. Checked on one thread and on two (the pairs of the
+// two halves of the run of cells are joined).
+TEST(CellList, ListsPairsByTheTraversalRankOfAThenOfB) {
+  std::vector<Spheres> all = scenarios();
+  all.push_back(random_spheres("periodic x and y, 3,000 spheres",
+                               box_domain(Vector3(600e-6, 500e-6, 300e-6), true, true), 3000, 9,
+                               3e-6));
+  for (const Spheres& s : all) {
+    SCOPED_TRACE(s.name);
+    const PeriodicBox box(s.domain);
+    for (const int threads : {1, 2}) {
+      SCOPED_TRACE(::testing::Message() << threads << " threads");
+      CellList cells;
+      SpherePairs found;
+      cells.find_pairs({s.position, s.radius, s.owner, box, s.margin, threads}, found);
+      std::vector<std::int32_t> rank(s.owner.size());
+      for (std::size_t r = 0; r < cells.traversal_order().size(); ++r)
+        rank[static_cast<std::size_t>(cells.traversal_order()[r])] = static_cast<std::int32_t>(r);
+      std::vector<PairTuple> expected = expected_pairs(s);
+      std::sort(expected.begin(), expected.end(), [&](const PairTuple& p, const PairTuple& q) {
+        return std::pair(rank[std::get<0>(p)], rank[std::get<1>(p)]) <
+               std::pair(rank[std::get<0>(q)], rank[std::get<1>(q)]);
+      });
+      ASSERT_EQ(found.size(), expected.size());
+      std::size_t out_of_index_order = 0;
+      for (std::size_t k = 0; k < found.size(); ++k) {
+        ASSERT_EQ(found.a[k], std::get<0>(expected[k])) << "pair " << k;
+        ASSERT_EQ(found.b[k], std::get<1>(expected[k])) << "pair " << k;
+        const Vector3 length = box.length();
+        EXPECT_EQ(found.shift_m[k].x(), std::get<2>(expected[k]) * length.x());
+        EXPECT_EQ(found.shift_m[k].y(), std::get<3>(expected[k]) * length.y());
+        if (rank[found.a[k]] > rank[found.b[k]]) ++out_of_index_order;
+      }
+      EXPECT_GT(out_of_index_order, found.size() / 5) << "the scenario has few such pairs";
+    }
+  }
+}
+
 // The cell list visits its cells along the axis with the fewest cells fastest and the one with
 // the most slowest, so that a split of its run between threads cuts the box across its smallest
 // section. One sphere at the centre of each cell of a 6 x 3 x 2 grid (x, y, z) of 50 um cells:
