@@ -123,7 +123,8 @@ void CellList::search_cells(const PairQuery& q, int first_cell, int end_cell, Sp
   }
 }
 
-// A counting sort by the rank of a, then each sphere's few by the rank of b.
+// A counting sort by the rank of a. It is stable, and the pairs come in ascending rank of b: each
+// was found while its b was searched, and the chunks searched runs of ascending rank.
 void CellList::sort_reversed(int chunks) {
   const auto n = rank_.size();
   reversed_first_.assign(n + 1, 0);
@@ -143,15 +144,6 @@ void CellList::sort_reversed(int chunks) {
       reversed_.a[slot] = part.a[k];
       reversed_.b[slot] = part.b[k];
       reversed_.shift_m[slot] = part.shift_m[k];
-    }
-  }
-  for (std::size_t r = 0; r < n; ++r) {
-    for (std::int32_t k = reversed_first_[r] + 1; k < reversed_first_[r + 1]; ++k) {
-      for (std::int32_t m = k;
-           m > reversed_first_[r] && rank_[reversed_.b[m - 1]] > rank_[reversed_.b[m]]; --m) {
-        std::swap(reversed_.b[m - 1], reversed_.b[m]);
-        std::swap(reversed_.shift_m[m - 1], reversed_.shift_m[m]);
-      }
     }
   }
 }

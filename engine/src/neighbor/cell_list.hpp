@@ -45,7 +45,7 @@ class CellList {
   // into `reversed` (a pair to be put in its place under its a, which comes later).
   void search_cells(const PairQuery& query, int first_cell, int end_cell, SpherePairs& in_order,
                     SpherePairs& reversed) const;
-  // The reversed pairs of every chunk, sorted by the rank of a, then of b, into reversed_.
+  // The reversed pairs of every chunk, in order of the rank of a, then of b, into reversed_.
   void sort_reversed(int chunks);
   // Chunk `chunk`'s in-order pairs and the reversed pairs whose a it searched, merged into
   // `out` from `offset`.
