@@ -24,3 +24,7 @@ add_executable(bench_stable_step bench_stable_step.cpp)
 target_link_libraries(bench_stable_step PRIVATE powderdem_engine)
 target_include_directories(bench_stable_step PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 powderdem_warnings(bench_stable_step)
+# The cost of moving data between two cores: the probe for the two-thread figures.
+add_executable(bench_cross_core bench_cross_core.cpp)
+target_link_libraries(bench_cross_core PRIVATE powderdem_engine_internal)
+powderdem_warnings(bench_cross_core)
