@@ -41,7 +41,7 @@ class CellList {
   // The distinct cells around `here` that come after it in traversal order, ascending.
   int later_neighbour_cells(const PairQuery& query, int here, std::array<int, 27>& cells) const;
   // The pairs of the spheres in cells [first_cell, end_cell) with the spheres after them: into
-  // `in_order` where the one found first has the lower index (the list's order already), else
+  // `in_order` where the sphere searched has the lower index (the list's order already), else
   // into `reversed` (a pair to be put in its place under its a, which comes later).
   void search_cells(const PairQuery& query, int first_cell, int end_cell, SpherePairs& in_order,
                     SpherePairs& reversed) const;
