@@ -125,7 +125,7 @@ TEST(ContactPass, PairsInReachGetHertzsForceInEveryBlock) {
 }
 
 // Out of reach, a pair whose history says it was in contact (as after a list rebuild) starts
-// afresh, and one that touched at the last pass has its results cleared; nowhere else changes.
+// afresh, and one that touched at the last pass has its results cleared and no load.
 TEST(ContactPass, PairsThatLeftReachAreEndedInEveryBlock) {
   const PairRow row;
   PassOutput out = fresh(PairRow::kPairs);

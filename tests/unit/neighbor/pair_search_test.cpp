@@ -196,8 +196,8 @@ TYPED_TEST(PairSearch, FindsExactlyThePairsWithinReachThroughEveryPeriodicImage)
 // of a full-shell search that keeps j > i; the search visits only half the shell, so where a
 // sphere's index order and its rank order disagree (a body not re-sorted since it moved, a
 // clump's spheres in different cells) it must put the pair back in its place. Random spheres are
-// in no spatial order: most pairs are such. Checked on one thread and on two (the pairs of the
-// two halves of the run of cells are joined).
+// in no spatial order: most pairs are such. Checked on one thread and on two; the 3,000-sphere
+// bed is large enough to be split (the pairs of the two halves of the run of cells are merged).
 TEST(CellList, ListsPairsByTheTraversalRankOfAThenOfB) {
   std::vector<Spheres> all = scenarios();
   all.push_back(random_spheres("periodic x and y, 3,000 spheres",
