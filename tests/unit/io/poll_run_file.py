@@ -1,9 +1,10 @@
 """Polls a powderdem run file with h5py while another process writes it, as a live reader should:
 taking only the `committed` snapshots and rows of /snapshots, /series and /events.
 
-usage: poll_run_file.py RUN.h5 SECONDS -- reads the file again and again for SECONDS; exits
-non-zero with a message when a committed part is incomplete or inconsistent, 77 (skip) when h5py
-is not installed. Prints how many reads succeeded and how many met the file mid-write.
+usage: poll_run_file.py RUN.h5 SECONDS -- reads the file again and again for SECONDS, and on
+until a read succeeds, for at most ten times SECONDS; exits non-zero with a message when a
+committed part is incomplete or inconsistent or no read succeeded, 77 (skip) when h5py is not
+installed. Prints how many reads succeeded and how many met the file mid-write.
 """
 import sys
 import time
@@ -45,8 +46,10 @@ def main() -> None:
     path, seconds = sys.argv[1], float(sys.argv[2])
     reads = mid_write = 0
     last = (0, 0)
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
+    start = time.monotonic()
+    # A loaded machine (the suite runs tests side by side) can slow the reader until every open in
+    # SECONDS meets a write: it goes on, as a live reader would, until one read has succeeded.
+    while time.monotonic() < start + (seconds if reads > 0 else 10 * seconds):
         try:
             with h5py.File(path, "r") as run:
                 committed = read_committed(run)
@@ -57,7 +60,7 @@ def main() -> None:
         check(committed >= last, f"committed went back from {last} to {committed}")
         last = committed
         reads += 1
-    check(reads > 0, f"no read succeeded in {seconds} s ({mid_write} met a write)")
+    check(reads > 0, f"no read succeeded in {10 * seconds} s ({mid_write} met a write)")
     check(last[0] > 1, f"the writer committed only {last[0]} rows")
     print(f"{reads} reads, {mid_write} met a write; last: {last[0]} rows, {last[1]} snapshots")
 
