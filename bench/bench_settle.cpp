@@ -98,6 +98,10 @@ void measure(const std::string& path, const Options& options) {
       "  final     %lld contacts, kinetic energy %.3e J, max overlap %.2f%%, %lld list rebuilds\n",
       static_cast<long long>(d.contact_count), d.kinetic_energy_j, 100.0 * d.max_overlap_ratio,
       static_cast<long long>(d.neighbor_rebuilds));
+  const LoadBalance balance = sim.load_balance();
+  std::printf("  balance   contact pass split");
+  for (const double share : balance.shares) std::printf(" %.3f", share);
+  std::printf(" (moved %lld times)\n", static_cast<long long>(balance.moves));
   double profiled_s = 0.0;
   for (const auto& stage : sim.stage_profile()) profiled_s += stage.seconds;
   std::printf("  settled step by stage (%.1f us a step):\n",

@@ -1,6 +1,7 @@
 # powderdem_engine: the physics. Eigen only: no protobuf, ZeroMQ or HDF5 in here.
 add_library(powderdem_engine
   src/contact/collision.cpp
+  src/core/chunk_balance.cpp
   src/core/parallel.cpp
   src/core/thread_team.cpp
   src/contact/material_pairs.cpp

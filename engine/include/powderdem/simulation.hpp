@@ -124,6 +124,13 @@ struct StageTime {
   std::int64_t runs = 0;
 };
 
+// How the contact pass's pairs are split between the threads, each thread's share sized to its
+// measured speed (for the benchmarks): the shares in chunk order, and how often they moved.
+struct LoadBalance {
+  std::vector<double> shares;
+  std::int64_t moves = 0;
+};
+
 // Everything needed to continue a run bit for bit, as named flat arrays.
 struct StateArchive {
   std::map<std::string, std::vector<double>> reals;
@@ -177,6 +184,7 @@ class Simulation {
   // Per-stage wall time since profiling was switched on, in stage order (for the benchmarks).
   void set_profiling(bool on);
   std::vector<StageTime> stage_profile() const;
+  LoadBalance load_balance() const;
 
   // Threads this run's passes use, from the next step on; 0 (the default) means max_threads().
   // Throws ConfigError("threads") outside [0, kMaxThreads].

@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include "integrate/velocity_verlet.hpp"
 #include "pipeline/simulation_impl.hpp"
 
@@ -31,9 +33,10 @@ void Simulation::Impl::contact_pass_with() {
   pair_scans.assign(static_cast<std::size_t>(chunks), OverlapScan{});
   // The spheres' sums start from zeros: the gather cleared them (or start()).
   if (pair_loads_in_spheres) {
-    evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts,
-                           SphereSums{pair_results, spheres.force_n, spheres.torque_n_m},
-                           pair_scans);
+    evaluate_contacts<Law>(
+        inputs, pair_contacts, wall_contacts,
+        SphereSums{pair_results, spheres.force_n, spheres.torque_n_m}, pair_scans,
+        pass_balance.split(static_cast<std::int64_t>(pairs.size()), 1), pass_balance);
     slot_loads_current = false;
   } else {
     // The slots hold zeros for every pair not touching; after serial steps, which leave them
@@ -44,23 +47,52 @@ void Simulation::Impl::contact_pass_with() {
       slot_loads_current = true;
     }
     if (sphere_chunks.chunks != chunks) sort_sphere_chunks(chunks);
-    evaluate_contacts<Law>(
+    const bool moved = evaluate_contacts<Law>(
         inputs, pair_contacts, wall_contacts,
         SlotLoads{incidence, pair_results, sphere_chunks, spheres.force_n, spheres.torque_n_m},
-        pair_scans);
+        pair_scans, sphere_chunks.pair_first, pass_balance);
+    // The reductions still read the loads where this pass put them; the next pass (or the heat
+    // stage) sorts the spheres for the new split.
+    if (moved) sphere_chunks.chunks = 0;
   }
+}
+
+// The split of the bodies for the loops around the contact pass (the kick, drift and gather, and
+// the reductions) where the lists are current and the pass split them into as many chunks: at the
+// owners of the first pairs of the pass's chunks. Each thread then integrates about the bodies
+// whose contacts it evaluated, whose data is in its caches, and the loops follow the pass's
+// balance. Timed on their own, these short loops' rates depended more on whose data a thread
+// read than on its speed, and their splits swung from window to window. Elsewhere, equal chunks.
+// Any split gives the same bits: each body is integrated and reduced on its own.
+const std::vector<std::int64_t>& Simulation::Impl::split_bodies() {
+  const std::int64_t body_count = bodies.size();
+  const int chunks = chunk_count(team, body_count);
+  const std::vector<std::int64_t>& pair_first = sphere_chunks.pair_first;
+  const auto pair_count = static_cast<std::int64_t>(pairs.size());
+  body_first.resize(static_cast<std::size_t>(chunks) + 1);
+  const bool follow_pass =
+      !lists_stale && pair_first.size() == body_first.size() && pair_first.back() == pair_count;
+  body_first[0] = 0;
+  for (int c = 1; c < chunks; ++c) {
+    const std::int64_t owner = follow_pass && pair_first[c] < pair_count
+                                   ? spheres.owner[pairs.a[pair_first[c]]]
+                                   : chunk_range(body_count, c, chunks).begin;
+    // The pairs run nearly ascending in a (the bodies are sorted into the lists' order now and
+    // then): kept ascending.
+    body_first[c] = std::clamp(owner, body_first[c - 1], body_count);
+  }
+  body_first[chunks] = body_count;
+  return body_first;
 }
 
 // The loads onto spheres and bodies, each body then given its second half kick when
 // `then_kick` (one parallel region), and the diagnostics summed from the pass's scans.
 void Simulation::Impl::reduce_contacts(bool then_kick) {
   const ContactLoads loads{incidence, pair_results, wall_results, sphere_chunks};
-  const std::int64_t body_count = bodies.size();
-  const int chunks = chunk_count(team, body_count);
+  const std::vector<std::int64_t>& first_body = split_bodies();
   const double half_dt_s = 0.5 * dt_s;
   auto reduce = [&]<bool kOneSphereEach, bool kEverySphereSummed>() {
-    for_each_chunk(chunks, [&](int chunk) {
-      const IndexRange bodies_range = chunk_range(body_count, chunk, chunks);
+    for_each_split_chunk(first_body, [&](int, IndexRange bodies_range) {
       for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i) {
         reduce_onto_body<kOneSphereEach, kEverySphereSummed>(loads, config.gravity_m_per_s2,
                                                              spheres, bodies, i);

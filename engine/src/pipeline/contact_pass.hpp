@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "contact/contact_law.hpp"
+#include "core/chunk_balance.hpp"
 #include "core/cross.hpp"
 #include "core/parallel_for.hpp"
 #include "geometry/walls.hpp"
@@ -120,20 +121,21 @@ struct WallCandidates {
   std::size_t size() const { return sphere.size(); }
 };
 
-// The wall candidates chunk c of a pass over `pairs` takes: those of the spheres from the first
-// pair's a of chunk c on, to the first pair's a of chunk c + 1. The pairs run in the list's
-// order, nearly ascending in a, so each chunk's walls belong to about the spheres its pairs do,
-// and a sphere's pair and wall loads fall in the same chunk far more often than with the walls
-// split by count.
+// The wall candidates chunk c of a pass over `pairs` split at `pair_first` (the first pair of
+// each chunk, then the pair count) takes: those of the spheres from the first pair's a of chunk c
+// on, to the first pair's a of chunk c + 1. The pairs run in the list's order, nearly ascending in
+// a, so each chunk's walls belong to about the spheres its pairs do, and a sphere's pair and wall
+// loads fall in the same chunk far more often than with the walls split by count.
 inline IndexRange wall_chunk_range(const WallCandidates& walls, const neighbor::SpherePairs& pairs,
-                                   int chunk, int chunks) {
+                                   std::span<const std::int64_t> pair_first, int chunk) {
+  const int chunks = static_cast<int>(pair_first.size()) - 1;
   const auto wall_count = static_cast<std::int64_t>(walls.size());
   const auto pair_count = static_cast<std::int64_t>(pairs.size());
   if (pair_count == 0) return chunk_range(wall_count, chunk, chunks);
   auto first_wall = [&](int c) -> std::int64_t {
     if (c == 0) return 0;
-    if (c == chunks) return wall_count;
-    const std::int32_t sphere = pairs.a[chunk_range(pair_count, c, chunks).begin];
+    if (c == chunks || pair_first[c] == pair_count) return wall_count;
+    const std::int32_t sphere = pairs.a[pair_first[c]];
     return std::lower_bound(walls.sphere.begin(), walls.sphere.end(), sphere) -
            walls.sphere.begin();
   };
@@ -149,10 +151,13 @@ inline IndexRange wall_chunk_range(const WallCandidates& walls, const neighbor::
 // (CellList's traversal order makes that plane the box's smallest section).
 struct SphereChunks {
   std::vector<std::uint8_t> in_one_chunk;  // per sphere
+  std::vector<std::int64_t> pair_first;    // the first pair of each chunk, then the pair count
   int chunks = 0;  // the pass's chunk count the spheres were sorted for; 0: not yet
 
+  // For the pass's chunks of pairs split at `first_pairs` (chunk count + 1 entries).
   void sort(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
-            const WallCandidates& walls, int pass_chunks);
+            const WallCandidates& walls, std::span<const std::int64_t> first_pairs);
+  IndexRange pair_range(int chunk) const { return {pair_first[chunk], pair_first[chunk + 1]}; }
 };
 
 // Where a pair's loads go. Into its incidence slots, or onto the sums of a sphere in one chunk
@@ -425,26 +430,26 @@ struct WallContacts {
   ContactResults& results;
 };
 
-// The contact pass over pairs and wall candidates, split into `chunks` (one thread each, in one
-// parallel region): each chunk evaluates its share of the pairs, then its share of the walls.
-// Chunk c's pairs touching are counted in `pair_scans[c]` (the chunks' ranges follow the list's
-// order, so appending the scans gives the scan of the whole list). SphereSums needs one chunk.
+// The contact pass over pairs and wall candidates, in chunks of pairs split at `pair_first` (one
+// thread each, in one parallel region, timed into `balance`): each chunk evaluates its pairs,
+// then its share of the walls. Chunk c's pairs touching are counted in `pair_scans[c]` (the
+// chunks' ranges follow the list's order, so appending the scans gives the scan of the whole
+// list). SphereSums needs one chunk. Returns whether the balance moved its shares.
 template <class Law, class Loads>
-void evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
-                       const WallContacts& walls, Loads loads, std::span<OverlapScan> pair_scans) {
-  const int chunks = static_cast<int>(pair_scans.size());
-  const auto pair_count = static_cast<std::int64_t>(pairs.pairs.size());
-  for_each_chunk(chunks, [&](int chunk) {
+bool evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
+                       const WallContacts& walls, Loads loads, std::span<OverlapScan> pair_scans,
+                       const std::vector<std::int64_t>& pair_first, ChunkBalance& balance) {
+  return for_each_balanced_chunk(balance, pair_first, [&](int chunk, IndexRange range) {
     OverlapScan scan;
     contact_pass::pairs_in_blocks<Law>(in, pairs.pairs, pairs.history, pairs.rolling, pairs.results,
-                                       loads, scan, chunk_range(pair_count, chunk, chunks));
+                                       loads, scan, range);
     pair_scans[chunk] = scan;
     run_range(
         [&](std::int64_t k) POWDERDEM_LOOP_BODY {
           contact_pass::wall<Law>(in, walls.candidates, walls.walls, walls.history[k],
                                   walls.rolling, walls.results, loads, k);
         },
-        wall_chunk_range(walls.candidates, pairs.pairs, chunk, chunks));
+        wall_chunk_range(walls.candidates, pairs.pairs, pair_first, chunk));
   });
 }
 

@@ -308,7 +308,9 @@ void Simulation::Impl::evaluate_heat_flows() {
       // order: the chunk lists them first, a branch-free pass over the flags, and the law runs
       // on those alone. Every other pair adds an exact zero to its spheres' sums, whose slots
       // stay cleared (sum_body_heat clears each slot it reads).
-      const IndexRange range = chunk_range(pair_count, chunk, chunks);
+      // Where spheres take sums, the pairs are split as the spheres were sorted for.
+      const IndexRange range =
+          sphere_sums ? sphere_chunks.pair_range(chunk) : chunk_range(pair_count, chunk, chunks);
       std::int32_t* touching_pairs = h.touching_pair_scratch.data() + range.begin;
       std::int64_t touching_count = 0;
       for (std::int64_t k = range.begin; k < range.end; ++k) {

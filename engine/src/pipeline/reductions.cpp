@@ -19,9 +19,10 @@ void Incidence::build(std::int64_t sphere_count, const neighbor::SpherePairs& pa
 }
 
 void SphereChunks::sort(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
-                        const WallCandidates& walls, int pass_chunks) {
+                        const WallCandidates& walls, std::span<const std::int64_t> first_pairs) {
   const auto n = static_cast<std::size_t>(sphere_count);
-  const auto pair_count = static_cast<std::int64_t>(pairs.size());
+  const int pass_chunks = static_cast<int>(first_pairs.size()) - 1;
+  pair_first.assign(first_pairs.begin(), first_pairs.end());
   in_one_chunk.assign(n, 1);
   std::vector<int> chunk_of(n, -1);
   auto note = [&](std::int32_t s, int chunk) {
@@ -29,12 +30,11 @@ void SphereChunks::sort(std::int64_t sphere_count, const neighbor::SpherePairs& 
     if (chunk_of[s] != chunk) in_one_chunk[s] = 0;
   };
   for (int chunk = 0; chunk < pass_chunks; ++chunk) {
-    const IndexRange pair_range = chunk_range(pair_count, chunk, pass_chunks);
-    for (std::int64_t k = pair_range.begin; k < pair_range.end; ++k) {
+    for (std::int64_t k = pair_first[chunk]; k < pair_first[chunk + 1]; ++k) {
       note(pairs.a[k], chunk);
       note(pairs.b[k], chunk);
     }
-    const IndexRange wall_range = wall_chunk_range(walls, pairs, chunk, pass_chunks);
+    const IndexRange wall_range = wall_chunk_range(walls, pairs, pair_first, chunk);
     for (std::int64_t k = wall_range.begin; k < wall_range.end; ++k) note(walls.sphere[k], chunk);
   }
   chunks = pass_chunks;

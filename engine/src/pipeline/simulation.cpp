@@ -308,6 +308,10 @@ void Simulation::set_profiling(bool on) {
 
 std::vector<StageTime> Simulation::stage_profile() const { return impl_->profile; }
 
+LoadBalance Simulation::load_balance() const {
+  return {impl_->pass_balance.shares(), impl_->pass_balance.moves()};
+}
+
 void Simulation::set_threads(int threads) {
   if (threads < 0 || threads > kMaxThreads) {
     throw ConfigError("threads", "must be in [0, " + std::to_string(kMaxThreads) +

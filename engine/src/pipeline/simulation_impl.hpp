@@ -15,6 +15,7 @@
 
 #include "contact/contact_law.hpp"
 #include "contact/material_pairs.hpp"
+#include "core/chunk_balance.hpp"
 #include "geometry/blade.hpp"
 #include "geometry/periodic_box.hpp"
 #include "geometry/walls.hpp"
@@ -78,7 +79,10 @@ struct Simulation::Impl {
   std::vector<contact::RollingHistory> wall_rolling;  // likewise
   ContactResults wall_results;
   Incidence incidence;
-  SphereChunks sphere_chunks;  // sorted again after each rebuild, for the pass's chunk count
+  SphereChunks sphere_chunks;  // sorted again after each rebuild, for the pass's split
+  // The contact pass's split, sized to its threads' speeds; each move sorts the spheres again.
+  ChunkBalance pass_balance{64, 0.02};
+  std::vector<std::int64_t> body_first;  // the last split of the bodies (split_bodies)
   bool pair_loads_in_spheres = false;  // the last pass scattered them (SphereSums), not into slots
   bool slot_loads_current = true;  // the slots hold the last pass's loads (false after a scatter)
   Eigen::Matrix3Xd reference_position_m;  // sphere positions at the last rebuild
@@ -176,9 +180,11 @@ struct Simulation::Impl {
   POWDERDEM_LOOP_BODY void gather_body(std::int64_t i);
   void clear_sphere_loads(std::int64_t first, std::int64_t end);  // spheres [first, end)
   void sort_sphere_chunks(int chunks) {
-    sphere_chunks.sort(spheres.size(), pairs, wall_candidates, chunks);
+    sphere_chunks.sort(spheres.size(), pairs, wall_candidates,
+                       pass_balance.split(static_cast<std::int64_t>(pairs.size()), chunks));
   }
   void reduce_contacts(bool then_kick);
+  const std::vector<std::int64_t>& split_bodies();
   bool every_body_a_sphere();
   double blade_x_m() const { return blade ? blade->front_x_m() : 0.0; }
   bool escaped(Eigen::Index body, bool& past_end) const;

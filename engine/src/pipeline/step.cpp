@@ -83,10 +83,9 @@ void Simulation::Impl::kick_drift_gather() {
   const bool track_displacement = !lists_stale;
   const double half_dt_s = 0.5 * dt_s;
   const bool all_spheres = every_body_a_sphere();
-  const int chunks = chunk_count(team, n);
-  motion_scans.assign(static_cast<std::size_t>(chunks), MotionScan{n, 0.0});
-  for_each_chunk(chunks, [&](int chunk) {
-    const IndexRange range = chunk_range(n, chunk, chunks);
+  const std::vector<std::int64_t>& first_body = split_bodies();
+  motion_scans.assign(first_body.size() - 1, MotionScan{n, 0.0});
+  for_each_split_chunk(first_body, [&](int chunk, IndexRange range) {
     if (range.begin == range.end) return;
     if (all_spheres) {
       // Branch-free loops over the arrays (the drift and the gather vectorise): a quarter of the

@@ -77,9 +77,12 @@ void run_pass(const PairRow& row, PassOutput& out) {
   out.force_n.setZero(3, row.position_m.cols());
   out.torque_n_m.setZero(3, row.position_m.cols());
   std::vector<OverlapScan> scans(1);
+  ChunkBalance one_chunk(1, 0.0);
   evaluate_contacts<Law>(row.inputs(), PairContacts{row.pairs, out.history, nullptr, out.results},
                          WallContacts{no_walls, walls, wall_history, nullptr, wall_results},
-                         SphereSums{out.results, out.force_n, out.torque_n_m}, scans);
+                         SphereSums{out.results, out.force_n, out.torque_n_m}, scans,
+                         one_chunk.split(static_cast<std::int64_t>(row.pairs.size()), 1),
+                         one_chunk);
   out.scan = scans[0];
 }
 

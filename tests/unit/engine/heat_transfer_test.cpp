@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/chunk_balance.hpp"
 #include "powderdem/errors.hpp"
 #include "powderdem/estimates.hpp"
 #include "powderdem/shape.hpp"
@@ -502,10 +503,25 @@ TEST(HeatBits, IndependentOfTheThreadCount) {
     changing.set_threads(threads);
     changing.step(300);
   }
+  // Splits far from the measured ones (core/chunk_balance.hpp), the pass's and with it the
+  // conduction pass's moved at each list rebuild.
+  Simulation skewed(warm_bed(touching));
+  {
+    struct Unforce {
+      ~Unforce() { ChunkBalance::force_shares({}); }
+    } unforce;
+    const std::vector<std::vector<double>> shares{{0.2, 0.8}, {0.7, 0.1, 0.2}, {0.85, 0.15}};
+    for (int part = 0; part < 5; ++part) {
+      ChunkBalance::force_shares(shares[part % shares.size()]);
+      skewed.set_threads(static_cast<int>(shares[part % shares.size()].size()));
+      skewed.step(300);
+    }
+  }
   ASSERT_GT(one.diagnostics().contact_count, 2048);  // enough to split, and they conduct
   EXPECT_TRUE(test::identical_bodies(one.bodies(), two.bodies()));
   EXPECT_TRUE(test::identical_bodies(one.bodies(), three.bodies()));
   EXPECT_TRUE(test::identical_bodies(one.bodies(), changing.bodies()));
+  EXPECT_TRUE(test::identical_bodies(one.bodies(), skewed.bodies()));
   EXPECT_EQ(one.diagnostics().heat->heat_from_walls_j, two.diagnostics().heat->heat_from_walls_j);
   EXPECT_EQ(one.diagnostics().heat->heat_from_walls_j,
             three.diagnostics().heat->heat_from_walls_j);

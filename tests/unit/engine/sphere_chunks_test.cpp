@@ -25,13 +25,14 @@ TEST(SphereChunks, EachChunkTakesTheWallsOfTheSpheresItsPairsStartAt) {
   WallCandidates walls;
   walls.sphere = {1, 2, 3, 4, 6};
   walls.wall = {0, 0, 0, 0, 0};
-  const IndexRange first = wall_chunk_range(walls, pairs, 0, 2);
-  const IndexRange second = wall_chunk_range(walls, pairs, 1, 2);
+  const std::vector<std::int64_t> halves{0, 2, 4};
+  const IndexRange first = wall_chunk_range(walls, pairs, halves, 0);
+  const IndexRange second = wall_chunk_range(walls, pairs, halves, 1);
   EXPECT_EQ(first.begin, 0);
   EXPECT_EQ(first.end, 2);  // spheres 1 and 2, below sphere 3
   EXPECT_EQ(second.begin, 2);
   EXPECT_EQ(second.end, 5);
-  const IndexRange all = wall_chunk_range(walls, pairs, 0, 1);
+  const IndexRange all = wall_chunk_range(walls, pairs, std::vector<std::int64_t>{0, 4}, 0);
   EXPECT_EQ(all.begin, 0);
   EXPECT_EQ(all.end, 5);
 }
@@ -42,11 +43,11 @@ TEST(SphereChunks, ASphereWhosePairsAndWallsFallInTwoChunksGoesThroughSlots) {
   walls.sphere = {1, 3, 4};  // sphere 4's pair is in chunk 0, its wall in chunk 1
   walls.wall = {0, 0, 0};
   SphereChunks chunks;
-  chunks.sort(8, pairs, walls, 2);
+  chunks.sort(8, pairs, walls, std::vector<std::int64_t>{0, 2, 4});
   EXPECT_EQ(chunks.chunks, 2);
   // Sphere 7 has neither pairs nor walls: nothing to add, so any chunk "has" it.
   EXPECT_EQ(chunks.in_one_chunk, (std::vector<std::uint8_t>{1, 1, 1, 1, 0, 1, 1, 1}));
-  chunks.sort(8, pairs, walls, 1);  // one chunk has every sphere
+  chunks.sort(8, pairs, walls, std::vector<std::int64_t>{0, 4});  // one chunk has every sphere
   EXPECT_EQ(chunks.in_one_chunk, std::vector<std::uint8_t>(8, 1));
 }
 
@@ -55,7 +56,7 @@ TEST(SphereChunks, ASphereWithPairsInBothChunksGoesThroughSlots) {
   for (const auto& [a, b] : {std::pair{0, 2}, {1, 2}, {2, 3}, {2, 4}})
     pairs.add(a, b, Vector3::Zero());
   SphereChunks chunks;
-  chunks.sort(5, pairs, WallCandidates{}, 2);
+  chunks.sort(5, pairs, WallCandidates{}, std::vector<std::int64_t>{0, 2, 4});
   EXPECT_EQ(chunks.in_one_chunk, (std::vector<std::uint8_t>{1, 1, 0, 1, 1}));
 }
 

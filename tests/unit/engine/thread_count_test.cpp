@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
+#include "core/chunk_balance.hpp"
 #include "powderdem/errors.hpp"
 #include "powderdem/parallel.hpp"
 #include "powderdem/simulation.hpp"
@@ -98,6 +101,33 @@ TEST(ThreadCount, ChangingTheCountBetweenStepsChangesNothing) {
   }
   EXPECT_TRUE(test::identical_fields(sim.bodies(), steady.bodies));
   EXPECT_EQ(sim.diagnostics().contact_count, steady.diagnostics.contact_count);
+}
+
+// The contact pass's split follows its threads' measured speeds (core/chunk_balance.hpp), and the
+// body loops around it follow the pass's. Shares forced far from equal and changed between steps
+// move the splits at each list rebuild, where the pass sorts its spheres again.
+TEST(ThreadCount, AnySplitOfTheLoopsGivesTheSameBits) {
+  struct Unforce {
+    ~Unforce() { ChunkBalance::force_shares({}); }
+  } unforce;
+  const Outcome one = run_on(1);
+  const std::vector<std::vector<double>> shares{
+      {0.15, 0.85}, {0.8, 0.2}, {0.1, 0.6, 0.3}, {0.35, 0.65}, {0.6, 0.15, 0.25}};
+  Simulation sim(jostling_bed());
+  for (std::int64_t done = 0, part = 0; done < kSteps; done += kSteps / 8, ++part) {
+    const std::vector<double>& part_shares = shares[part % shares.size()];
+    ChunkBalance::force_shares(part_shares);
+    sim.set_threads(static_cast<int>(part_shares.size()));
+    sim.step(kSteps / 8);
+  }
+  EXPECT_TRUE(test::identical_fields(sim.bodies(), one.bodies));
+  EXPECT_TRUE(test::identical_fields(sim.spheres(), one.spheres));
+  EXPECT_EQ(sim.diagnostics().contact_count, one.diagnostics.contact_count);
+  EXPECT_EQ(sim.diagnostics().max_overlap_ratio, one.diagnostics.max_overlap_ratio);
+  for (std::size_t w = 0; w < one.diagnostics.wall_loads.size(); ++w) {
+    EXPECT_TRUE(test::bitwise_equal(sim.diagnostics().wall_loads[w].force_n,
+                                    one.diagnostics.wall_loads[w].force_n));
+  }
 }
 
 TEST(ThreadCount, RejectsACountOutOfBounds) {
