@@ -60,20 +60,29 @@ void ChunkBalance::reset(int chunks) {
   calls_ = 0;
 }
 
+const std::vector<double>& ChunkBalance::shares_in_use() const {
+  const std::vector<double>& forced = forced_shares();
+  return forced.size() == shares_.size() ? forced : shares_;
+}
+
 const std::vector<std::int64_t>& ChunkBalance::split(std::int64_t n, int chunks) {
   if (static_cast<int>(shares_.size()) != chunks) reset(chunks);
-  const std::vector<double>& forced = forced_shares();
-  const std::vector<double>& shares = static_cast<int>(forced.size()) == chunks ? forced : shares_;
   first_.resize(static_cast<std::size_t>(chunks) + 1);
-  first_[0] = 0;
-  double before = 0.0;
-  for (int c = 1; c < chunks; ++c) {
-    before += shares[static_cast<std::size_t>(c) - 1];
-    first_[c] =
-        std::clamp<std::int64_t>(std::llround(before * static_cast<double>(n)), first_[c - 1], n);
-  }
-  first_[chunks] = n;
+  split_alike(n, first_);
   return first_;
+}
+
+void ChunkBalance::split_alike(std::int64_t n, std::vector<std::int64_t>& first) const {
+  const std::vector<double>& shares = shares_in_use();
+  const std::size_t chunks = first.size() - 1;
+  first[0] = 0;
+  double before = 0.0;
+  for (std::size_t c = 1; c < chunks; ++c) {
+    before += shares[c - 1];
+    first[c] =
+        std::clamp<std::int64_t>(std::llround(before * static_cast<double>(n)), first[c - 1], n);
+  }
+  first[chunks] = n;
 }
 
 bool ChunkBalance::update() {

@@ -26,6 +26,8 @@ class ChunkBalance {
   // The first element of each of `chunks` chunks of n, then n. The shares start equal and are
   // reset to equal when the chunk count changes.
   const std::vector<std::int64_t>& split(std::int64_t n, int chunks);
+  // Another loop's n elements split by the same shares into `first`, for as many chunks.
+  void split_alike(std::int64_t n, std::vector<std::int64_t>& first) const;
 
   // Chunk `chunk` of the last split took `seconds`; each chunk records from its own thread.
   void record(int chunk, double seconds) {
@@ -48,6 +50,7 @@ class ChunkBalance {
     double seconds = 0.0;
   };
   void reset(int chunks);
+  const std::vector<double>& shares_in_use() const;
 
   int window_;
   double deadband_;

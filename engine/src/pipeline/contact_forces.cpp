@@ -1,5 +1,3 @@
-#include <algorithm>
-
 #include "integrate/velocity_verlet.hpp"
 #include "pipeline/simulation_impl.hpp"
 
@@ -58,30 +56,22 @@ void Simulation::Impl::contact_pass_with() {
 }
 
 // The split of the bodies for the loops around the contact pass (the kick, drift and gather, and
-// the reductions) where the lists are current and the pass split them into as many chunks: at the
-// owners of the first pairs of the pass's chunks. Each thread then integrates about the bodies
-// whose contacts it evaluated, whose data is in its caches, and the loops follow the pass's
-// balance. Timed on their own, these short loops' rates depended more on whose data a thread
-// read than on its speed, and their splits swung from window to window. Elsewhere, equal chunks.
-// Any split gives the same bits: each body is integrated and reduced on its own.
+// the reductions): by the pass's shares, where it runs in as many chunks, so that a thread the
+// pass found slower gets fewer bodies too; else equal chunks. Timed on their own, these short
+// loops' rates depended more on whose data a thread read than on its speed, and their splits
+// swung from window to window. Split where the pass's chunks of pairs start instead, so that each
+// thread integrates the bodies whose contacts it evaluated, they were as fast in the settled 5k
+// bed and uneven in a falling one, whose pairs bunch where the bodies are densest. Any split
+// gives the same bits: each body is integrated and reduced on its own.
 const std::vector<std::int64_t>& Simulation::Impl::split_bodies() {
   const std::int64_t body_count = bodies.size();
   const int chunks = chunk_count(team, body_count);
-  const std::vector<std::int64_t>& pair_first = sphere_chunks.pair_first;
-  const auto pair_count = static_cast<std::int64_t>(pairs.size());
   body_first.resize(static_cast<std::size_t>(chunks) + 1);
-  const bool follow_pass =
-      !lists_stale && pair_first.size() == body_first.size() && pair_first.back() == pair_count;
-  body_first[0] = 0;
-  for (int c = 1; c < chunks; ++c) {
-    const std::int64_t owner = follow_pass && pair_first[c] < pair_count
-                                   ? spheres.owner[pairs.a[pair_first[c]]]
-                                   : chunk_range(body_count, c, chunks).begin;
-    // The pairs run nearly ascending in a (the bodies are sorted into the lists' order now and
-    // then): kept ascending.
-    body_first[c] = std::clamp(owner, body_first[c - 1], body_count);
+  if (static_cast<int>(pass_balance.shares().size()) == chunks) {
+    pass_balance.split_alike(body_count, body_first);
+    return body_first;
   }
-  body_first[chunks] = body_count;
+  for (int c = 0; c <= chunks; ++c) body_first[c] = chunk_range(body_count, c, chunks).begin;
   return body_first;
 }
 

@@ -101,6 +101,16 @@ TEST(ChunkBalance, ANewChunkCountStartsEqualAgain) {
   EXPECT_EQ(balance.split(30, 1), (std::vector<std::int64_t>{0, 30}));
 }
 
+TEST(ChunkBalance, AnotherLoopIsSplitByTheSameShares) {
+  ChunkBalance balance(kWindow, 0.01);
+  Feed feed{{1e-9, 3e-9}};
+  feed.run_windows(balance, 1);  // rates 1e9 and 3.3e8 elements a second: shares 0.75 and 0.25
+  std::vector<std::int64_t> first(3);
+  balance.split_alike(1000, first);
+  EXPECT_EQ(first, (std::vector<std::int64_t>{0, 750, 1000}));
+  EXPECT_EQ(balance.split(kElements, 2)[1], 75'000);  // its own split is left as it was
+}
+
 TEST(ChunkBalance, ACallWithAnEmptyChunkTellsNothing) {
   ChunkBalance balance(2, 0.01);
   balance.split(1, 2);  // one element: one chunk has none
