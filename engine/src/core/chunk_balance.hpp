@@ -1,13 +1,13 @@
 #pragma once
 // Contiguous chunks of a loop sized to how fast each thread of the team gets through its own.
-// The two vCPUs of the benchmark VM were at times 8-20 % apart in speed for minutes on end (the
-// same one-thread run, pinned to one or the other: docs/benchmarks.md, "Eighth pass"), and the
-// cores a server shares between runs differ by whatever else runs on them: with equal chunks the
-// faster thread waits for the slower every call. A balance times each chunk, and every window of
-// calls moves the split so that each chunk's share of the elements follows its thread's median
-// rate. Only the split changes: every loop split this way writes each element from one
-// iteration and combines per-chunk results in an order of its own, so the bits are the same for
-// any split (tests/unit/engine/thread_count_test.cpp).
+// The two vCPUs of the benchmark VM were at times up to 30 % apart in speed (the same one-thread
+// run, pinned to one or the other: docs/benchmarks.md, "Eighth pass"), and the cores a server
+// shares between runs differ by whatever else runs on them: with equal chunks the faster thread
+// waits for the slower every call. A balance times each chunk, and every window of calls moves
+// the split so that each chunk's share of the elements follows its thread's median rate. Only the
+// split changes: every loop split this way writes each element from one iteration and combines
+// per-chunk results with operations whose outcome does not depend on where the chunks meet, so
+// the bits are the same for any split (tests/unit/engine/thread_count_test.cpp).
 
 #include <chrono>
 #include <cstdint>
