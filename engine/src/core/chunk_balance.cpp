@@ -85,15 +85,15 @@ void ChunkBalance::split_alike(std::int64_t n, std::vector<std::int64_t>& first)
   first[chunks] = n;
 }
 
-bool ChunkBalance::update() {
+bool ChunkBalance::update(std::span<const std::int64_t> first) {
   const std::size_t chunks = shares_.size();
+  if (first.size() != chunks + 1) return false;
   for (std::size_t c = 0; c < chunks; ++c) {
-    const auto elements = static_cast<double>(first_[c + 1] - first_[c]);
     // A chunk without elements or a time has no rate: the call tells nothing.
-    if (elements <= 0.0 || !(timings_[c].seconds > 0.0)) return false;
+    if (first[c + 1] <= first[c] || !(timings_[c].seconds > 0.0)) return false;
   }
   for (std::size_t c = 0; c < chunks; ++c) {
-    rates_[c].push_back(static_cast<double>(first_[c + 1] - first_[c]) / timings_[c].seconds);
+    rates_[c].push_back(static_cast<double>(first[c + 1] - first[c]) / timings_[c].seconds);
   }
   if (++calls_ < window_) return false;
   std::vector<double> target(chunks);

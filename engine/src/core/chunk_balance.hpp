@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/parallel_for.hpp"
@@ -29,14 +30,18 @@ class ChunkBalance {
   // Another loop's n elements split by the same shares into `first`, for as many chunks.
   void split_alike(std::int64_t n, std::vector<std::int64_t>& first) const;
 
-  // Chunk `chunk` of the last split took `seconds`; each chunk records from its own thread.
+  // Before a call of `chunks` chunks: starts over, equal, if the count changed since.
+  void prepare(int chunks) {
+    if (static_cast<int>(shares_.size()) != chunks) reset(chunks);
+  }
+  // Chunk `chunk` of the call took `seconds`; each chunk records from its own thread.
   void record(int chunk, double seconds) {
     timings_[static_cast<std::size_t>(chunk)].seconds = seconds;
   }
-
-  // After every chunk of a call recorded: notes each chunk's rate, and once a window is full
-  // moves the shares to the chunks' median rates. Returns whether the shares moved.
-  bool update();
+  // After every chunk of a call over the split `first` (the split it ran, which need not be the
+  // last one made) recorded: notes each chunk's rate, and once a window is full moves the shares
+  // to the chunks' median rates. Returns whether the shares moved.
+  bool update(std::span<const std::int64_t> first);
 
   const std::vector<double>& shares() const { return shares_; }
   std::int64_t moves() const { return moves_; }
@@ -55,7 +60,7 @@ class ChunkBalance {
   int window_;
   double deadband_;
   std::vector<double> shares_;              // per chunk, summing to 1
-  std::vector<std::int64_t> first_;         // the last split
+  std::vector<std::int64_t> first_;         // the last split made
   std::vector<Timing> timings_;             // of the last call
   std::vector<std::vector<double>> rates_;  // per chunk, elements per second in this window
   int calls_ = 0;                           // noted in this window
@@ -65,29 +70,31 @@ class ChunkBalance {
 // Runs body(chunk, range) on each chunk of a split `first` (the first element of each chunk,
 // then the element count) on the caller's team.
 template <class Body>
-void for_each_split_chunk(const std::vector<std::int64_t>& first, const Body& body) {
+void for_each_split_chunk(std::span<const std::int64_t> first, const Body& body) {
   for_each_chunk(static_cast<int>(first.size()) - 1, [&](int chunk) {
     body(chunk, IndexRange{first[chunk], first[chunk + 1]});
   });
 }
 
-// Runs body(chunk, range) on each chunk of `first` (from ChunkBalance::split) on the caller's
-// team, times each chunk into `balance`, and updates it; returns whether its shares moved.
+// Runs body(chunk, range) on each chunk of `first` (a split from ChunkBalance::split) on the
+// caller's team, times each chunk into `balance`, and updates it; returns whether its shares
+// moved. One chunk runs untimed and leaves the balance alone.
 template <class Body>
-bool for_each_balanced_chunk(ChunkBalance& balance, const std::vector<std::int64_t>& first,
+bool for_each_balanced_chunk(ChunkBalance& balance, std::span<const std::int64_t> first,
                              const Body& body) {
   const int chunks = static_cast<int>(first.size()) - 1;
   if (chunks == 1) {
     body(0, IndexRange{first[0], first[1]});
     return false;
   }
+  balance.prepare(chunks);
   for_each_chunk(chunks, [&](int chunk) {
     const auto start = std::chrono::steady_clock::now();
     body(chunk, IndexRange{first[chunk], first[chunk + 1]});
     balance.record(chunk,
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   });
-  return balance.update();
+  return balance.update(first);
 }
 
 }  // namespace powderdem

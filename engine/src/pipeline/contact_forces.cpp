@@ -1,3 +1,5 @@
+#include <array>
+
 #include "integrate/velocity_verlet.hpp"
 #include "pipeline/simulation_impl.hpp"
 
@@ -31,10 +33,10 @@ void Simulation::Impl::contact_pass_with() {
   pair_scans.assign(static_cast<std::size_t>(chunks), OverlapScan{});
   // The spheres' sums start from zeros: the gather cleared them (or start()).
   if (pair_loads_in_spheres) {
-    evaluate_contacts<Law>(
-        inputs, pair_contacts, wall_contacts,
-        SphereSums{pair_results, spheres.force_n, spheres.torque_n_m}, pair_scans,
-        pass_balance.split(static_cast<std::int64_t>(pairs.size()), 1), pass_balance);
+    const std::array<std::int64_t, 2> whole_list{0, static_cast<std::int64_t>(pairs.size())};
+    evaluate_contacts<Law>(inputs, pair_contacts, wall_contacts,
+                           SphereSums{pair_results, spheres.force_n, spheres.torque_n_m},
+                           pair_scans, whole_list, pass_balance);
     slot_loads_current = false;
   } else {
     // The slots hold zeros for every pair not touching; after serial steps, which leave them

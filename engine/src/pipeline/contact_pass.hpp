@@ -438,7 +438,7 @@ struct WallContacts {
 template <class Law, class Loads>
 bool evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
                        const WallContacts& walls, Loads loads, std::span<OverlapScan> pair_scans,
-                       const std::vector<std::int64_t>& pair_first, ChunkBalance& balance) {
+                       std::span<const std::int64_t> pair_first, ChunkBalance& balance) {
   return for_each_balanced_chunk(balance, pair_first, [&](int chunk, IndexRange range) {
     OverlapScan scan;
     contact_pass::pairs_in_blocks<Law>(in, pairs.pairs, pairs.history, pairs.rolling, pairs.results,

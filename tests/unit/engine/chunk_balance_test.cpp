@@ -33,7 +33,7 @@ struct Feed {
       balance.record(c, seconds);
     }
     ++call;
-    return balance.update();
+    return balance.update(first);
   }
   void run_windows(ChunkBalance& balance, int windows) {
     for (int k = 0; k < windows * kWindow; ++k) run(balance);
@@ -113,12 +113,28 @@ TEST(ChunkBalance, AnotherLoopIsSplitByTheSameShares) {
 
 TEST(ChunkBalance, ACallWithAnEmptyChunkTellsNothing) {
   ChunkBalance balance(2, 0.01);
-  balance.split(1, 2);  // one element: one chunk has none
+  const std::vector<std::int64_t> first = balance.split(1, 2);  // one element: one chunk has none
   balance.record(0, 0.0);
   balance.record(1, 1e-6);
-  EXPECT_FALSE(balance.update());
-  EXPECT_FALSE(balance.update());
+  EXPECT_FALSE(balance.update(first));
+  EXPECT_FALSE(balance.update(first));
   EXPECT_DOUBLE_EQ(balance.shares()[0], 0.5);
+}
+
+TEST(ChunkBalance, ACallOverAnotherChunkCountStartsItOverEqual) {
+  // The contact pass may run a split made before the thread count last changed.
+  ChunkBalance balance(2, 0.01);
+  balance.split(100, 2);
+  const std::vector<std::int64_t> three{0, 10, 50, 100};
+  std::vector<std::int64_t> ran(3, 0);
+  for (int call = 0; call < 2; ++call) {
+    for_each_balanced_chunk(balance, three, [&](int chunk, IndexRange range) {
+      ran[chunk] += range.end - range.begin;
+    });
+  }
+  EXPECT_EQ(ran, (std::vector<std::int64_t>{20, 80, 100}));
+  EXPECT_EQ(balance.shares().size(), 3U);
+  EXPECT_FALSE(balance.update(std::vector<std::int64_t>{0, 100}));  // a split of another count
 }
 
 TEST(ChunkBalance, ForcedSharesOverrideTheMeasuredOnesForTheirChunkCount) {
