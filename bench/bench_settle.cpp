@@ -99,9 +99,11 @@ void measure(const std::string& path, const Options& options) {
       static_cast<long long>(d.contact_count), d.kinetic_energy_j, 100.0 * d.max_overlap_ratio,
       static_cast<long long>(d.neighbor_rebuilds));
   const LoadBalance balance = sim.load_balance();
-  std::printf("  balance   contact pass split");
-  for (const double share : balance.shares) std::printf(" %.3f", share);
-  std::printf(" (moved %lld times)\n", static_cast<long long>(balance.moves));
+  if (!balance.shares.empty()) {  // the pass ran split between threads
+    std::printf("  balance   contact pass split");
+    for (const double share : balance.shares) std::printf(" %.3f", share);
+    std::printf(" (moved %lld times)\n", static_cast<long long>(balance.moves));
+  }
   double profiled_s = 0.0;
   for (const auto& stage : sim.stage_profile()) profiled_s += stage.seconds;
   std::printf("  settled step by stage (%.1f us a step):\n",

@@ -65,11 +65,11 @@ const std::vector<double>& ChunkBalance::shares_in_use() const {
   return forced.size() == shares_.size() ? forced : shares_;
 }
 
-const std::vector<std::int64_t>& ChunkBalance::split(std::int64_t n, int chunks) {
-  if (static_cast<int>(shares_.size()) != chunks) reset(chunks);
-  first_.resize(static_cast<std::size_t>(chunks) + 1);
-  split_alike(n, first_);
-  return first_;
+std::vector<std::int64_t> ChunkBalance::split(std::int64_t n, int chunks) {
+  prepare(chunks);
+  std::vector<std::int64_t> first(static_cast<std::size_t>(chunks) + 1);
+  split_alike(n, first);
+  return first;
 }
 
 void ChunkBalance::split_alike(std::int64_t n, std::vector<std::int64_t>& first) const {

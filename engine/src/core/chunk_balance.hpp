@@ -26,7 +26,7 @@ class ChunkBalance {
 
   // The first element of each of `chunks` chunks of n, then n. The shares start equal and are
   // reset to equal when the chunk count changes.
-  const std::vector<std::int64_t>& split(std::int64_t n, int chunks);
+  std::vector<std::int64_t> split(std::int64_t n, int chunks);
   // Another loop's n elements split by the same shares into `first`, for as many chunks.
   void split_alike(std::int64_t n, std::vector<std::int64_t>& first) const;
 
@@ -60,7 +60,6 @@ class ChunkBalance {
   int window_;
   double deadband_;
   std::vector<double> shares_;              // per chunk, summing to 1
-  std::vector<std::int64_t> first_;         // the last split made
   std::vector<Timing> timings_;             // of the last call
   std::vector<std::vector<double>> rates_;  // per chunk, elements per second in this window
   int calls_ = 0;                           // noted in this window

@@ -58,13 +58,13 @@ void Simulation::Impl::contact_pass_with() {
 }
 
 // The split of the bodies for the loops around the contact pass (the kick, drift and gather, and
-// the reductions): by the pass's shares, where it runs in as many chunks, so that a thread the
-// pass found slower gets fewer bodies too; else equal chunks. Timed on their own, these short
-// loops' rates depended more on whose data a thread read than on its speed, and their splits
-// swung from window to window. Split where the pass's chunks of pairs start instead, so that each
-// thread integrates the bodies whose contacts it evaluated, they were as fast in the settled 5k
-// bed and uneven in a falling one, whose pairs bunch where the bodies are densest. Any split
-// gives the same bits: each body is integrated and reduced on its own.
+// the reductions): by the pass's shares where they are for as many chunks (the pass's last split
+// of that count), so that a thread the pass found slower gets fewer bodies too; else equal
+// chunks. Two other rules were worse (docs/benchmarks.md, "Eighth pass"): timed on their own,
+// these short loops' rates depended more on whose data a thread read than on its speed, and their
+// splits swung from window to window; split where the pass's chunks of pairs start, a settling
+// bed's bodies fell unevenly, as its pairs bunch along the traversal. Any split gives the same
+// bits: each body is integrated and reduced on its own.
 const std::vector<std::int64_t>& Simulation::Impl::split_bodies() {
   const std::int64_t body_count = bodies.size();
   const int chunks = chunk_count(team, body_count);
