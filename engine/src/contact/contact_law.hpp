@@ -56,7 +56,8 @@ struct ContactResult {
   Vector3 force_on_b_n;
   double normal_force_n;  // signed: positive pushes the two apart
   double contact_radius_m;
-  Vector3 torque_on_b_n_m;  // a pure torque (a takes the opposite); only with rolling resistance
+  Vector3 torque_on_b_n_m = Vector3::Zero();  // a pure torque (a takes the opposite); only with
+                                              // rolling resistance
 };
 
 struct ContactSettings {
@@ -80,6 +81,22 @@ struct ContactLaw {
                                               const ContactSettings& s, double dt_s,
                                               ContactHistory& history, ContactResult& out,
                                               RollingHistory* rolling = nullptr) {
+    TangentialTrial tangential;
+    if (!evaluate_before_slip(g, p, s, dt_s, history, out, tangential, rolling)) return false;
+    if (tangential.slides()) slip(history, tangential);
+    finish(out, tangential);
+    return true;
+  }
+
+  // evaluate() in parts. This one leaves out the tangential force (laws with friction), giving it
+  // in `tangential` before the Coulomb limit; slip() (where it slides) and finish() complete
+  // `out`. The contact pass runs this part for a block of contacts and then slip() for those it
+  // listed as sliding: as a branch per contact the choice cost the settled 20k bed a fifth of its
+  // pass (docs/benchmarks.md, "Ninth pass").
+  [[gnu::always_inline]] static bool evaluate_before_slip(
+      const ContactGeometry& g, const PairParameters& p, const ContactSettings& s, double dt_s,
+      ContactHistory& history, ContactResult& out, TangentialTrial& tangential,
+      RollingHistory* rolling = nullptr) {
     double modulus = p.youngs_modulus_pa;
     if constexpr (kSoftening) {
       modulus *= softening_factor(g.mean_temperature_k, p.melting_temperature_k,
@@ -133,16 +150,23 @@ struct ContactLaw {
       const Vector3 tangential_velocity =
           g.relative_velocity_m_per_s - (g.relative_velocity_m_per_s.dot(g.normal)) * g.normal;
       const double shear_modulus = p.shear_to_youngs_ratio * modulus;
-      out.force_on_b_n += mindlin_tangential_force(history.spring_n, g.normal, tangential_velocity,
-                                                   mindlin_stiffness(shear_modulus, contact_radius),
-                                                   2.0 * p.dissipation_s * modulus * contact_radius,
-                                                   p.friction_coefficient * load, dt_s);
+      tangential = mindlin_trial_force(history.spring_n, g.normal, tangential_velocity,
+                                       mindlin_stiffness(shear_modulus, contact_radius),
+                                       2.0 * p.dissipation_s * modulus * contact_radius,
+                                       p.friction_coefficient * load, dt_s);
     }
     if constexpr (kRolling) {
       out.torque_on_b_n_m =
           rolling_torque(g, s.rolling, 2.0 * modulus * contact_radius, load, dt_s, *rolling);
     }
     return true;
+  }
+
+  [[gnu::always_inline]] static void slip(ContactHistory& history, TangentialTrial& tangential) {
+    if constexpr (kTangential) coulomb_slip(history.spring_n, tangential);
+  }
+  [[gnu::always_inline]] static void finish(ContactResult& out, const TangentialTrial& tangential) {
+    if constexpr (kTangential) out.force_on_b_n += tangential.force_n;
   }
 
   // A contact that ended starts afresh.

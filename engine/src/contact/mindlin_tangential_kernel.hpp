@@ -20,25 +20,49 @@ inline double mindlin_stiffness(double effective_shear_modulus_pa, double contac
   if (after > 0.0) spring *= before / after;
 }
 
-// F_t = -min[mu |F_n|, |int k_t ds + A_t sqrt(R* xi) v_t|] e_t, A_t = 2 A_n E*_T   (paper, Eq. Ft)
-//
-// `spring_n` is the contact's history: the elastic part, integrated incrementally and kept in the
-// current tangent plane. Returns the tangential force on body b (v_t is b's velocity relative to
-// a). On slip the spring is rescaled to the Coulomb limit, so it cannot store more than mu |F_n|.
-// Always inlined: it runs once per touching contact per step, inside the contact pass.
-[[gnu::always_inline]] inline Vector3 mindlin_tangential_force(
+// The tangential force before the Coulomb limit, and the limit mu L.
+struct TangentialTrial {
+  Vector3 force_n = Vector3::Zero();
+  double magnitude_n = 0.0;  // |force_n|
+  double limit_n = 0.0;
+  bool slides() const { return magnitude_n > limit_n; }
+};
+
+// The force before the limit, int k_t ds + A_t sqrt(R* xi) v_t, with the minus sign of F_t.
+// `spring_n` is the contact's history: the elastic part, integrated incrementally and kept in
+// the current tangent plane. v_t is b's velocity relative to a.
+[[gnu::always_inline]] inline TangentialTrial mindlin_trial_force(
     Vector3& spring_n, const Vector3& normal, const Vector3& tangential_velocity_m_per_s,
     double stiffness_n_per_m, double damping_n_s_per_m, double coulomb_limit_n, double dt_s) {
   rotate_into_tangent_plane(spring_n, normal);
   spring_n -= stiffness_n_per_m * dt_s * tangential_velocity_m_per_s;
-  Vector3 force = spring_n - damping_n_s_per_m * tangential_velocity_m_per_s;
-  const double magnitude = force.norm();
-  if (magnitude > coulomb_limit_n) {
-    force *= coulomb_limit_n / magnitude;
-    const double spring_magnitude = spring_n.norm();
-    if (spring_magnitude > coulomb_limit_n) spring_n *= coulomb_limit_n / spring_magnitude;
-  }
-  return force;
+  TangentialTrial trial;
+  trial.force_n = spring_n - damping_n_s_per_m * tangential_velocity_m_per_s;
+  trial.magnitude_n = trial.force_n.norm();
+  trial.limit_n = coulomb_limit_n;
+  return trial;
+}
+
+// A sliding contact's force cut to mu L, and its spring too where it holds more, so that it
+// cannot store more than mu L.
+[[gnu::always_inline]] inline void coulomb_slip(Vector3& spring_n, TangentialTrial& trial) {
+  trial.force_n *= trial.limit_n / trial.magnitude_n;
+  const double spring_magnitude = spring_n.norm();
+  if (spring_magnitude > trial.limit_n) spring_n *= trial.limit_n / spring_magnitude;
+}
+
+// F_t = -min[mu |F_n|, |int k_t ds + A_t sqrt(R* xi) v_t|] e_t, A_t = 2 A_n E*_T   (paper, Eq. Ft)
+//
+// Returns the tangential force on body b. The contact law applies the two parts above itself:
+// the contact pass takes a block of contacts to the limit together (contact_pass::PairBlock).
+[[gnu::always_inline]] inline Vector3 mindlin_tangential_force(
+    Vector3& spring_n, const Vector3& normal, const Vector3& tangential_velocity_m_per_s,
+    double stiffness_n_per_m, double damping_n_s_per_m, double coulomb_limit_n, double dt_s) {
+  TangentialTrial trial =
+      mindlin_trial_force(spring_n, normal, tangential_velocity_m_per_s, stiffness_n_per_m,
+                          damping_n_s_per_m, coulomb_limit_n, dt_s);
+  if (trial.slides()) coulomb_slip(spring_n, trial);
+  return trial.force_n;
 }
 
 }  // namespace powderdem::contact

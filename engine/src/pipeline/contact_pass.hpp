@@ -231,20 +231,37 @@ struct SphereSums {
 
 namespace contact_pass {
 
-// Pairs are evaluated a block at a time, in two sweeps. The first sweep, free of branches, finds
-// the separation of every pair in the block and lists those within reach, and those out of reach
-// that were in contact or touching. The second evaluates the law for the pairs within reach
-// only. In a packed bed about half the candidates are within reach, in a pattern that repeats
-// from step to step: as one branch per pair, the benchmark machine's predictor learnt it for the
-// settled 5k bed's 17,600 candidates but not for the 20k bed's 70,000, whose pass cost a quarter
-// more per candidate (docs/benchmarks.md, "Sixth pass"). The block (10 KB) is small enough that
-// the second sweep finds its lists and its pairs' data still in the first-level cache.
+// Pairs are evaluated a block at a time. The first sweep, free of branches, finds the separation
+// of every pair in the block and lists those within reach, and those out of reach that were in
+// contact or touching. In a packed bed about half the candidates are within reach, in a pattern
+// that repeats from step to step: as one branch per pair, the benchmark machine's predictor
+// learnt it for the settled 5k bed's 17,600 candidates but not for the 20k bed's 70,000, whose
+// pass cost a quarter more per candidate (docs/benchmarks.md, "Sixth pass"). The pairs within
+// reach then take three sweeps: the law up to the Coulomb limit, listing the contacts that slide
+// (a third of a settled bed's, too many for the predictor to learn which); the limit for those
+// listed; and every touching pair's loads, in ascending k. The limit as a branch in the law cost
+// the settled 20k bed a fifth of its pass and the 5k bed a seventh ("Ninth pass"). The block
+// (13 KB) is small enough that each sweep finds the last one's lists and its pairs' data in the
+// first-level cache.
+//
+// What a within-reach pair's law left, up to the Coulomb limit, for the block's later sweeps.
+struct PendingContact {
+  contact::ContactResult result;  // its force without the tangential part
+  contact::TangentialTrial tangential;
+  Vector3 arm_a;
+  Vector3 arm_b;
+  double overlap_m;
+  bool touching;
+};
+
 struct PairBlock {
-  static constexpr int kPairs = 256;
+  static constexpr int kPairs = 64;
   std::array<std::int32_t, kPairs> within;   // pair indices k within reach, ascending
   std::array<Vector3, kPairs> separation_m;  // of within[i]
   std::array<double, kPairs> distance_squared_m2;
   std::array<std::int32_t, kPairs> ended;  // out of reach, and in contact or touching before
+  std::array<PendingContact, kPairs> pending;  // of within[i]
+  std::array<std::int32_t, kPairs> sliding;    // the i of the touching contacts that slide
   int within_count = 0;
   int ended_count = 0;
 };
@@ -290,14 +307,16 @@ POWDERDEM_LOOP_BODY inline void end_pair(contact::ContactHistory& h,
   loads.clear(k);
 }
 
-// A pair within reach, its separation from the first sweep. `rolling`: the list's rolling
-// springs (laws with rolling resistance only; else null). A pair that touches is noted in `scan`.
+// A pair within reach, its separation from the first sweep: its law up to the Coulomb limit,
+// into `pending`. `rolling`: the list's rolling springs (laws with rolling resistance only; else
+// null). Returns whether the contact touches and slides.
 template <class Law, class Loads>
-POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::SpherePairs& pairs,
-                                     contact::ContactHistory& h, contact::RollingHistory* rolling,
-                                     ContactResults& out, Loads& loads, OverlapScan& scan,
-                                     std::int64_t k, const Vector3& separation,
-                                     double distance_squared) {
+POWDERDEM_LOOP_BODY inline int law_before_slip(const ContactInputs& in,
+                                               const neighbor::SpherePairs& pairs,
+                                               contact::ContactHistory& h,
+                                               contact::RollingHistory* rolling, Loads& loads,
+                                               std::int64_t k, const Vector3& separation,
+                                               double distance_squared, PendingContact& pending) {
   if constexpr (Law::rolling) rolling += k;
   const int a = pairs.a[k];
   const int b = pairs.b[k];
@@ -325,13 +344,32 @@ POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::Sp
         contact::contact_point_inertia(parameters.density_a_kg_per_m3, ra),
         contact::contact_point_inertia(parameters.density_b_kg_per_m3, rb));
   }
+  // Into locals first: the law's arithmetic stays in registers, and `pending` is written once.
   contact::ContactResult result;
-  if (!Law::evaluate(geometry, parameters, in.settings, in.dt_s, h, result, rolling)) {
+  contact::TangentialTrial tangential;
+  if (!Law::evaluate_before_slip(geometry, parameters, in.settings, in.dt_s, h, result, tangential,
+                                 rolling)) {
+    pending.touching = false;
     loads.clear(k);
-    return;
+    return 0;
   }
-  Vector3 torque_on_a = cross(arm_a, result.force_on_b_n);
-  Vector3 torque_on_b = cross(arm_b, result.force_on_b_n);
+  pending = {result, tangential, arm_a, arm_b, overlap, true};
+  return static_cast<int>(tangential.slides());
+}
+
+// A touching pair's law completed (its Coulomb limit applied where it slides): its loads and
+// results, and it is noted in `scan`.
+template <class Law, class Loads>
+POWDERDEM_LOOP_BODY inline void pair_loads(const ContactInputs& in,
+                                           const neighbor::SpherePairs& pairs, ContactResults& out,
+                                           Loads& loads, OverlapScan& scan, std::int64_t k,
+                                           PendingContact& pending) {
+  const int a = pairs.a[k];
+  const int b = pairs.b[k];
+  contact::ContactResult result = pending.result;
+  Law::finish(result, pending.tangential);
+  Vector3 torque_on_a = cross(pending.arm_a, result.force_on_b_n);
+  Vector3 torque_on_b = cross(pending.arm_b, result.force_on_b_n);
   if constexpr (Law::rolling) {
     // A pure torque, equal and opposite: `torque_on_a` is what a loses (see SlotLoads).
     torque_on_a += result.torque_on_b_n_m;
@@ -339,13 +377,14 @@ POWDERDEM_LOOP_BODY inline void pair(const ContactInputs& in, const neighbor::Sp
   }
   loads.add(k, a, b, result.force_on_b_n, torque_on_a, torque_on_b);
   out.contact_radius_m[k] = result.contact_radius_m;
-  out.overlap_m[k] = overlap;
+  out.overlap_m[k] = pending.overlap_m;
   out.touching[k] = 1;
-  scan.note(overlap, std::min(ra, rb), a);
+  scan.note(pending.overlap_m, std::min(in.sphere_radius_m[a], in.sphere_radius_m[b]), a);
 }
 
-// Pairs [range) a block at a time: the out-of-reach pairs' ends and the within-reach pairs' laws,
-// each in ascending k (the loads of a sphere are added in the order of one sweep over k).
+// Pairs [range) a block at a time: the out-of-reach pairs' ends, then the within-reach pairs'
+// laws up to the Coulomb limit, the limit for those that slide, and their loads, each in
+// ascending k (the loads of a sphere are added in the order of one sweep over k).
 template <class Law, class Loads>
 POWDERDEM_LOOP_BODY inline void pairs_in_blocks(const ContactInputs& in,
                                                 const neighbor::SpherePairs& list,
@@ -361,10 +400,22 @@ POWDERDEM_LOOP_BODY inline void pairs_in_blocks(const ContactInputs& in,
       const std::int64_t k = block.ended[i];
       end_pair<Law>(history[k], rolling, loads, k);
     }
+    int sliding = 0;
     for (int i = 0; i < block.within_count; ++i) {
       const std::int64_t k = block.within[i];
-      pair<Law>(in, list, history[k], rolling, out, loads, scan, k, block.separation_m[i],
-                block.distance_squared_m2[i]);
+      block.sliding[sliding] = i;
+      sliding +=
+          law_before_slip<Law>(in, list, history[k], rolling, loads, k, block.separation_m[i],
+                               block.distance_squared_m2[i], block.pending[i]);
+    }
+    for (int j = 0; j < sliding; ++j) {
+      const int i = block.sliding[j];
+      Law::slip(history[block.within[i]], block.pending[i].tangential);
+    }
+    for (int i = 0; i < block.within_count; ++i) {
+      if (block.pending[i].touching) {
+        pair_loads<Law>(in, list, out, loads, scan, block.within[i], block.pending[i]);
+      }
     }
   }
 }
