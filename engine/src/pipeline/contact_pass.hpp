@@ -240,7 +240,7 @@ namespace contact_pass {
 // reach then take three sweeps: the law up to the Coulomb limit, listing the contacts that slide
 // (a third of a settled bed's, too many for the predictor to learn which); the limit for those
 // listed; and every touching pair's loads, in ascending k. The limit as a branch in the law cost
-// the settled 20k bed a fifth of its pass and the 5k bed a seventh ("Ninth pass"). The block
+// the settled 20k bed a fifth of its pass and the 5k bed 11-15 % ("Ninth pass"). The block
 // (13 KB) is small enough that each sweep finds the last one's lists and its pairs' data in the
 // first-level cache.
 //
