@@ -125,7 +125,8 @@ struct StageTime {
 };
 
 // How the contact pass's pairs are split between the threads, each thread's share sized to its
-// measured speed (for the benchmarks): the shares in chunk order, and how often they moved.
+// measured speed (for the benchmarks): the shares in chunk order, and how often they moved. Empty
+// where the last contact pass ran on one thread.
 struct LoadBalance {
   std::vector<double> shares;
   std::int64_t moves = 0;

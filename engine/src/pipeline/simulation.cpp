@@ -309,6 +309,7 @@ void Simulation::set_profiling(bool on) {
 std::vector<StageTime> Simulation::stage_profile() const { return impl_->profile; }
 
 LoadBalance Simulation::load_balance() const {
+  if (impl_->pair_loads_in_spheres) return {};  // the last pass ran on one thread
   return {impl_->pass_balance.shares(), impl_->pass_balance.moves()};
 }
 

@@ -130,6 +130,19 @@ TEST(ThreadCount, AnySplitOfTheLoopsGivesTheSameBits) {
   }
 }
 
+// The balance a benchmark prints is that of the last pass: none once the pass runs on one thread.
+TEST(ThreadCount, TheLoadBalanceIsThatOfTheLastPass) {
+  Simulation sim(jostling_bed());
+  sim.set_threads(2);
+  sim.step(2);
+  const LoadBalance two = sim.load_balance();
+  ASSERT_EQ(two.shares.size(), 2u);
+  EXPECT_NEAR(two.shares[0] + two.shares[1], 1.0, 1e-12);
+  sim.set_threads(1);
+  sim.step(1);
+  EXPECT_TRUE(sim.load_balance().shares.empty());
+}
+
 TEST(ThreadCount, RejectsACountOutOfBounds) {
   Simulation sim(jostling_bed());
   EXPECT_THROW(sim.set_threads(-1), ConfigError);

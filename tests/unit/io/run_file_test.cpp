@@ -538,7 +538,9 @@ TEST(RunFile, ALongRunsSidecarLagsBehindItsSnapshotsButNeverAhead) {
       run.write_snapshot(sim);
       named.push_back(summarize_xdmf(slurp(dir / "run.xdmf")).times_s.size());
       ASSERT_LE(named.back(), static_cast<std::size_t>(k + 1));
-      if (k > 0) ASSERT_GE(named.back(), named[named.size() - 2]);
+      if (k > 0) {
+        ASSERT_GE(named.back(), named[named.size() - 2]);
+      }
     }
     EXPECT_EQ(named.front(), 1u);
     EXPECT_LT(named.back(), static_cast<std::size_t>(kSnapshots)) << "never held back";
