@@ -363,7 +363,7 @@ template <class Law, class Loads>
 POWDERDEM_LOOP_BODY inline void pair_loads(const ContactInputs& in,
                                            const neighbor::SpherePairs& pairs, ContactResults& out,
                                            Loads& loads, OverlapScan& scan, std::int64_t k,
-                                           PendingContact& pending) {
+                                           const PendingContact& pending) {
   const int a = pairs.a[k];
   const int b = pairs.b[k];
   contact::ContactResult result = pending.result;
