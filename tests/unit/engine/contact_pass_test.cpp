@@ -127,6 +127,45 @@ TEST(ContactPass, PairsInReachGetHertzsForceInEveryBlock) {
   EXPECT_GT(touching, contact_pass::PairBlock::kPairs / 2);  // more than one block's worth
 }
 
+// Pairs sliding past each other along y, some fast enough to slide and the others slow enough to
+// stick, in every block: each gets the force and keeps the spring that the law in one piece gives
+// it (the pass applies the Coulomb limit to the sliding ones in a sweep of their own).
+TEST(ContactPass, EachPairSlidesOrSticksAsTheLawSaysInEveryBlock) {
+  PairRow row;
+  auto sliding_speed = [](int i) { return (i / 3) % 2 == 0 ? 0.5 + 1e-3 * i : 1e-7 * (1 + i); };
+  for (int i = 0; i < PairRow::kPairs; ++i) {
+    row.velocity_m_per_s.col(2 * i + 1) = Vector3(0.0, sliding_speed(i), 0.0);
+  }
+  PassOutput out = fresh(PairRow::kPairs);
+  run_pass(row, out);
+  const contact::PairParameters& p = row.table(0, 0);
+  int slid = 0;
+  int stuck = 0;
+  for (int i = 0; i < PairRow::kPairs; i += 3) {
+    SCOPED_TRACE(i);
+    const contact::ContactGeometry geometry{Vector3::UnitX(), PairRow::overlap_of(i),
+                                            Vector3(0.0, sliding_speed(i), 0.0), 0.5 * kRadius,
+                                            300.0};
+    contact::ContactHistory expected_history;
+    contact::ContactResult expected{};
+    ASSERT_TRUE(Law::evaluate(geometry, p, row.settings, 1e-8, expected_history, expected));
+    const double normal = expected.normal_force_n;
+    const double tangential = std::abs(expected.force_on_b_n.y());
+    if (tangential >= p.friction_coefficient * normal * (1.0 - 1e-12)) {
+      ++slid;
+    } else {
+      ++stuck;
+    }
+    const Vector3 on_b = out.force_n.col(2 * i + 1);
+    EXPECT_NEAR(on_b.x(), expected.force_on_b_n.x(), 1e-9 * normal);
+    EXPECT_NEAR(on_b.y(), expected.force_on_b_n.y(), 1e-9 * normal);
+    EXPECT_NEAR(out.history[i].spring_n.y(), expected_history.spring_n.y(), 1e-9 * normal);
+  }
+  // Both kinds fall in every block.
+  EXPECT_GT(slid, 3);
+  EXPECT_GT(stuck, 3);
+}
+
 // Out of reach, a pair whose history says it was in contact (as after a list rebuild) starts
 // afresh, and one that touched at the last pass has its results cleared and no load.
 TEST(ContactPass, PairsThatLeftReachAreEndedInEveryBlock) {
