@@ -20,6 +20,12 @@ inline double mindlin_stiffness(double effective_shear_modulus_pa, double contac
   if (after > 0.0) spring *= before / after;
 }
 
+// F_t = -min[mu |F_n|, |int k_t ds + A_t sqrt(R* xi) v_t|] e_t, A_t = 2 A_n E*_T   (paper, Eq. Ft)
+//
+// In two parts: the force before the limit (mindlin_trial_force) and, where it slides, the cut
+// to the limit (coulomb_slip). The contact law runs them apart, so that the contact pass can take
+// a block of contacts to the limit together (contact_pass::PairBlock).
+
 // The tangential force before the Coulomb limit, and the limit mu L.
 struct TangentialTrial {
   Vector3 force_n = Vector3::Zero();
@@ -28,9 +34,9 @@ struct TangentialTrial {
   bool slides() const { return magnitude_n > limit_n; }
 };
 
-// The force before the limit, int k_t ds + A_t sqrt(R* xi) v_t, with the minus sign of F_t.
-// `spring_n` is the contact's history: the elastic part, integrated incrementally and kept in
-// the current tangent plane. v_t is b's velocity relative to a.
+// The force on b before the limit, with the minus sign of F_t. `spring_n` is the contact's
+// history: the elastic part, integrated incrementally and kept in the current tangent plane. v_t
+// is b's velocity relative to a.
 [[gnu::always_inline]] inline TangentialTrial mindlin_trial_force(
     Vector3& spring_n, const Vector3& normal, const Vector3& tangential_velocity_m_per_s,
     double stiffness_n_per_m, double damping_n_s_per_m, double coulomb_limit_n, double dt_s) {
@@ -49,20 +55,6 @@ struct TangentialTrial {
   trial.force_n *= trial.limit_n / trial.magnitude_n;
   const double spring_magnitude = spring_n.norm();
   if (spring_magnitude > trial.limit_n) spring_n *= trial.limit_n / spring_magnitude;
-}
-
-// F_t = -min[mu |F_n|, |int k_t ds + A_t sqrt(R* xi) v_t|] e_t, A_t = 2 A_n E*_T   (paper, Eq. Ft)
-//
-// Returns the tangential force on body b. The contact law applies the two parts above itself:
-// the contact pass takes a block of contacts to the limit together (contact_pass::PairBlock).
-[[gnu::always_inline]] inline Vector3 mindlin_tangential_force(
-    Vector3& spring_n, const Vector3& normal, const Vector3& tangential_velocity_m_per_s,
-    double stiffness_n_per_m, double damping_n_s_per_m, double coulomb_limit_n, double dt_s) {
-  TangentialTrial trial =
-      mindlin_trial_force(spring_n, normal, tangential_velocity_m_per_s, stiffness_n_per_m,
-                          damping_n_s_per_m, coulomb_limit_n, dt_s);
-  if (trial.slides()) coulomb_slip(spring_n, trial);
-  return trial.force_n;
 }
 
 }  // namespace powderdem::contact

@@ -15,6 +15,15 @@ constexpr double kStiffness = 0.5;  // N/m
 constexpr double kDt = 1e-8;        // s
 const Vector3 kNormal = Vector3::UnitZ();
 
+// F_t on b as the contact law takes it: the force before the limit, cut to it where it slides.
+Vector3 mindlin_tangential_force(Vector3& spring, const Vector3& normal, const Vector3& velocity,
+                                 double stiffness, double damping, double limit, double dt) {
+  TangentialTrial trial =
+      mindlin_trial_force(spring, normal, velocity, stiffness, damping, limit, dt);
+  if (trial.slides()) coulomb_slip(spring, trial);
+  return trial.force_n;
+}
+
 TEST(MindlinStiffness, IsEightShearModulusContactRadius) {
   EXPECT_DOUBLE_EQ(mindlin_stiffness(2.5e5, 1e-7), 8.0 * 2.5e5 * 1e-7);
 }

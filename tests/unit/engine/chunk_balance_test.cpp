@@ -26,7 +26,7 @@ struct Feed {
 
   bool run(ChunkBalance& balance) {
     const int chunks = static_cast<int>(seconds_per_element.size());
-    const std::vector<std::int64_t>& first = balance.split(kElements, chunks);
+    const std::vector<std::int64_t> first = balance.split(kElements, chunks);
     for (int c = 0; c < chunks; ++c) {
       double seconds = static_cast<double>(first[c + 1] - first[c]) * seconds_per_element[c];
       if (c == 0 && slowed_every > 0 && call % slowed_every == 0) seconds *= slowdown;
@@ -57,7 +57,7 @@ TEST(ChunkBalance, ChunksOnASlowerThreadGetFewerElementsUntilAllFinishTogether) 
   ChunkBalance balance(kWindow, 0.01);
   Feed feed{{1e-9, 1.3e-9, 2e-9}};
   feed.run_windows(balance, 3);
-  const std::vector<std::int64_t>& first = balance.split(kElements, 3);
+  const std::vector<std::int64_t> first = balance.split(kElements, 3);
   std::vector<double> seconds(3);
   for (int c = 0; c < 3; ++c) {
     seconds[c] = static_cast<double>(first[c + 1] - first[c]) * feed.seconds_per_element[c];
