@@ -85,6 +85,13 @@ void Simulation::Impl::reduce_contacts(bool then_kick) {
   const double half_dt_s = 0.5 * dt_s;
   auto reduce = [&]<bool kOneSphereEach, bool kEverySphereSummed>() {
     for_each_split_chunk(first_body, [&](int, IndexRange bodies_range) {
+      if constexpr (kOneSphereEach) {
+        if (then_kick) {
+          reduce_and_kick_spheres<kEverySphereSummed>(loads, config.gravity_m_per_s2, spheres,
+                                                      bodies, bodies_range, half_dt_s);
+          return;
+        }
+      }
       for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i) {
         reduce_onto_body<kOneSphereEach, kEverySphereSummed>(loads, config.gravity_m_per_s2,
                                                              spheres, bodies, i);

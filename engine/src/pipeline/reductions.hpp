@@ -4,7 +4,7 @@
 // sphere and each body is written by one thread, and each sums its terms in ascending contact order
 // (pairs, then walls): the same additions in the same order as a serial scatter over the lists,
 // for any thread count. The kernels here work on one body or one range; the step composes them
-// into one parallel region with the second half kick (step.cpp).
+// into one parallel region with the second half kick (contact_forces.cpp).
 
 #include <algorithm>
 #include <cstdint>
@@ -15,6 +15,7 @@
 
 #include "core/cross.hpp"
 #include "core/parallel_for.hpp"
+#include "integrate/velocity_verlet.hpp"
 #include "neighbor/sphere_pairs.hpp"
 #include "pipeline/contact_pass.hpp"
 #include "powderdem/state.hpp"
@@ -78,6 +79,45 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
   }
   bodies.force_n.col(i) = body_force;
   bodies.torque_n_m.col(i) = body_torque;
+}
+
+// reduce_onto_body<true, kEverySphereSummed> over a range of bodies that are all spheres, each
+// body then given its second half kick (half_kick_sphere): one sweep over the raw arrays, with a
+// body's loads kept in registers from its sum to its kick. The arithmetic and its order are those
+// two kernels' (a test compares the bits). Through Eigen's columns, as two sweeps, the same work
+// took 1.6 times as long on one thread (docs/benchmarks.md, "Tenth pass"): the compiler reloads
+// each array's address after every store, not knowing that the arrays do not overlap.
+template <bool kEverySphereSummed>
+void reduce_and_kick_spheres(const ContactLoads& loads, const Vector3& gravity_m_per_s2,
+                             SphereArrays& spheres, BodyArrays& bodies, IndexRange range,
+                             double half_dt_s) {
+  double* __restrict velocity = bodies.velocity_m_per_s.data();
+  double* __restrict angular_velocity = bodies.angular_velocity_rad_per_s.data();
+  double* __restrict body_force = bodies.force_n.data();
+  double* __restrict body_torque = bodies.torque_n_m.data();
+  const double* __restrict mass = bodies.mass_kg.data();
+  const double* __restrict inertia = bodies.principal_inertia_kg_m2.data();
+  const double* __restrict sphere_force = spheres.force_n.data();
+  const double* __restrict sphere_torque = spheres.torque_n_m.data();
+  const Vector3 gravity = gravity_m_per_s2;
+  for (std::int64_t i = range.begin; i < range.end; ++i) {
+    if (!kEverySphereSummed && !loads.chunks.in_one_chunk[i]) {  // its loads are in slots
+      reduce_onto_body<true, false>(loads, gravity_m_per_s2, spheres, bodies, i);
+      half_kick_sphere(bodies, half_dt_s, i);
+      continue;
+    }
+    const double kick = half_dt_s / mass[i];
+    const double turn = half_dt_s / inertia[3 * i];
+    for (int axis = 0; axis < 3; ++axis) {
+      const std::int64_t k = 3 * i + axis;
+      const double force = mass[i] * gravity[axis] + sphere_force[k];
+      const double torque = 0.0 + sphere_torque[k];  // a sum from +0, as reduce_onto_body's
+      body_force[k] = force;
+      body_torque[k] = torque;
+      velocity[k] += kick * force;
+      angular_velocity[k] += turn * torque;
+    }
+  }
 }
 
 struct ContactSummary {
