@@ -85,8 +85,8 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
 // body then given its second half kick (half_kick_sphere): one sweep over the raw arrays, with a
 // body's loads kept in registers from its sum to its kick. The arithmetic and its order are those
 // two kernels' (a test compares the bits). Through Eigen's columns, as two sweeps, the same work
-// took 1.6 times as long on one thread (docs/benchmarks.md, "Tenth pass"): the compiler reloads
-// each array's address after every store, not knowing that the arrays do not overlap.
+// took 1.6-1.9 times as long on one thread (docs/benchmarks.md, "Tenth pass"): the compiler
+// reloads each array's address after every store, not knowing that the arrays do not overlap.
 template <bool kEverySphereSummed>
 void reduce_and_kick_spheres(const ContactLoads& loads, const Vector3& gravity_m_per_s2,
                              SphereArrays& spheres, BodyArrays& bodies, IndexRange range,
