@@ -101,7 +101,9 @@ void reduce_and_kick_spheres(const ContactLoads& loads, const Vector3& gravity_m
   const double* __restrict sphere_torque = spheres.torque_n_m.data();
   const Vector3 gravity = gravity_m_per_s2;
   for (std::int64_t i = range.begin; i < range.end; ++i) {
-    if (!kEverySphereSummed && !loads.chunks.in_one_chunk[i]) {  // its loads are in slots
+    if (!kEverySphereSummed && !loads.chunks.in_one_chunk[i]) {
+      // Its loads are in slots. Its elements are read and written here only through the two
+      // kernels, never through the pointers above, as __restrict requires.
       reduce_onto_body<true, false>(loads, gravity_m_per_s2, spheres, bodies, i);
       half_kick_sphere(bodies, half_dt_s, i);
       continue;

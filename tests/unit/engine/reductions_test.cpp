@@ -52,7 +52,8 @@ struct Bed {
       bodies.mass_kg[i] = 1.4e-11 * scale(random);
       bodies.principal_inertia_kg_m2.col(i).setConstant(3e-21 * scale(random));
     }
-    // Sums of -0: an in-one-chunk sphere whose contacts cancelled to -0, or touched nothing.
+    // Sums of -0. The pass's sums never are (they start at +0), but the kernels must agree
+    // whatever the sums hold.
     spheres.force_n.col(4).setConstant(-0.0);
     spheres.torque_n_m.col(4).setConstant(-0.0);
     spheres.torque_n_m.col(7).setConstant(-0.0);
