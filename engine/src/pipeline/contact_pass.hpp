@@ -239,10 +239,10 @@ namespace contact_pass {
 // pass cost a quarter more per candidate (docs/benchmarks.md, "Sixth pass"). The pairs within
 // reach then take three sweeps: the law up to the Coulomb limit, listing the contacts that slide
 // (a third of a settled bed's, too many for the predictor to learn which); the limit for those
-// listed; and every touching pair's loads, in ascending k. The limit as a branch in the law cost
-// the settled 20k bed a fifth of its pass and the 5k bed 11-15 % ("Ninth pass"). The block
-// (13 KB) is small enough that each sweep finds the last one's lists and its pairs' data in the
-// first-level cache.
+// listed; and every touching pair's loads, in ascending k. With the limit as a branch in the law,
+// the settled beds' pass took 9 % (5k) and 20 % (20k) more per touching contact than where nothing
+// slides ("Ninth pass"). The block (13 KB) is small enough for each sweep to find the last one's
+// lists and its pairs' data in the first-level cache (48 KB).
 //
 // What a within-reach pair's law left, up to the Coulomb limit, for the block's later sweeps.
 struct PendingContact {
