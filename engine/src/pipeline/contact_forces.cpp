@@ -78,27 +78,36 @@ const std::vector<std::int64_t>& Simulation::Impl::split_bodies() {
 }
 
 // The loads onto spheres and bodies, each body then given its second half kick when
-// `then_kick` (one parallel region), and the diagnostics summed from the pass's scans.
+// `then_kick`, and the diagnostics summed from the pass's scans: one parallel region. The
+// diagnostics' scan runs in list order on one thread: on the first chunk, after its bodies, while
+// the other chunks reduce theirs. On two threads those took longer (docs/benchmarks.md, "Eleventh
+// pass"): most of the spheres whose loads are in slots lie just past the pass's split.
 void Simulation::Impl::reduce_contacts(bool then_kick) {
   const ContactLoads loads{incidence, pair_results, wall_results, sphere_chunks};
   const std::vector<std::int64_t>& first_body = split_bodies();
   const double half_dt_s = 0.5 * dt_s;
-  auto reduce = [&]<bool kOneSphereEach, bool kEverySphereSummed>() {
-    for_each_split_chunk(first_body, [&](int, IndexRange bodies_range) {
-      if constexpr (kOneSphereEach) {
-        if (then_kick) {
-          reduce_and_kick_spheres<kEverySphereSummed>(loads, config.gravity_m_per_s2, spheres,
-                                                      bodies, bodies_range, half_dt_s);
-          return;
-        }
-      }
-      for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i) {
-        reduce_onto_body<kOneSphereEach, kEverySphereSummed>(loads, config.gravity_m_per_s2,
-                                                             spheres, bodies, i);
-      }
+  auto reduce_bodies = [&]<bool kOneSphereEach, bool kEverySphereSummed>(IndexRange range) {
+    if constexpr (kOneSphereEach) {
       if (then_kick) {
-        for (std::int64_t i = bodies_range.begin; i < bodies_range.end; ++i)
-          half_kick_body(bodies, half_dt_s, i);
+        reduce_and_kick_spheres<kEverySphereSummed>(loads, config.gravity_m_per_s2, spheres, bodies,
+                                                    range, half_dt_s);
+        return;
+      }
+    }
+    for (std::int64_t i = range.begin; i < range.end; ++i) {
+      reduce_onto_body<kOneSphereEach, kEverySphereSummed>(loads, config.gravity_m_per_s2, spheres,
+                                                           bodies, i);
+    }
+    if (then_kick) {
+      for (std::int64_t i = range.begin; i < range.end; ++i) half_kick_body(bodies, half_dt_s, i);
+    }
+  };
+  auto reduce = [&]<bool kOneSphereEach, bool kEverySphereSummed>() {
+    for_each_split_chunk(first_body, [&](int chunk, IndexRange bodies_range) {
+      reduce_bodies.template operator()<kOneSphereEach, kEverySphereSummed>(bodies_range);
+      if (chunk == 0) {
+        summarise_contacts(pair_scans, wall_candidates, wall_results, spheres.radius_m,
+                           walls.size(), contacts);
       }
     });
   };
@@ -115,8 +124,6 @@ void Simulation::Impl::reduce_contacts(bool then_kick) {
   } else {
     reduce_summed.template operator()<false>();
   }
-  contacts =
-      summarise_contacts(pair_scans, wall_candidates, wall_results, spheres.radius_m, walls.size());
 }
 
 void Simulation::Impl::select_contact_law() {

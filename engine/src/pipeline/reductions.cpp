@@ -40,12 +40,11 @@ void SphereChunks::sort(std::int64_t sphere_count, const neighbor::SpherePairs& 
   chunks = pass_chunks;
 }
 
-ContactSummary summarise_contacts(std::span<const OverlapScan> pair_scans,
-                                  const WallCandidates& walls, const ContactResults& wall_results,
-                                  const Eigen::VectorXd& sphere_radius_m, std::size_t wall_count) {
+void summarise_contacts(std::span<const OverlapScan> pair_scans, const WallCandidates& walls,
+                        const ContactResults& wall_results, const Eigen::VectorXd& sphere_radius_m,
+                        std::size_t wall_count, ContactSummary& summary) {
   OverlapScan all;
   for (const OverlapScan& scan : pair_scans) all.append(scan);
-  ContactSummary summary;
   summary.wall_force_n.assign(wall_count, Vector3::Zero());
   for (std::size_t k = 0; k < walls.size(); ++k) {
     if (!wall_results.touching[k]) continue;
@@ -56,7 +55,6 @@ ContactSummary summarise_contacts(std::span<const OverlapScan> pair_scans,
   summary.contact_count = all.count;
   summary.max_overlap_ratio = all.max_ratio;
   summary.max_overlap_sphere = all.max_sphere;
-  return summary;
 }
 
 }  // namespace powderdem

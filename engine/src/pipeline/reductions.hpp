@@ -130,9 +130,9 @@ struct ContactSummary {
 };
 
 // The summary from the scans of consecutive ranges of pairs (in list order) and the wall
-// contacts.
-ContactSummary summarise_contacts(std::span<const OverlapScan> pair_scans,
-                                  const WallCandidates& walls, const ContactResults& wall_results,
-                                  const Eigen::VectorXd& sphere_radius_m, std::size_t wall_count);
+// contacts, into `summary` (its wall forces' storage reused: this runs every step).
+void summarise_contacts(std::span<const OverlapScan> pair_scans, const WallCandidates& walls,
+                        const ContactResults& wall_results, const Eigen::VectorXd& sphere_radius_m,
+                        std::size_t wall_count, ContactSummary& summary);
 
 }  // namespace powderdem
