@@ -89,8 +89,8 @@ void Simulation::Impl::reduce_contacts(bool then_kick) {
   auto reduce_bodies = [&]<bool kOneSphereEach, bool kEverySphereSummed>(IndexRange range) {
     if constexpr (kOneSphereEach) {
       if (then_kick) {
-        reduce_and_kick_spheres<kEverySphereSummed>(loads, config.gravity_m_per_s2, spheres, bodies,
-                                                    range, half_dt_s);
+        if constexpr (!kEverySphereSummed) sum_split_sphere_loads(loads, spheres, range);
+        reduce_and_kick_spheres(config.gravity_m_per_s2, spheres, bodies, range, half_dt_s);
         return;
       }
     }

@@ -151,12 +151,15 @@ inline IndexRange wall_chunk_range(const WallCandidates& walls, const neighbor::
 // (CellList's traversal order makes that plane the box's smallest section).
 struct SphereChunks {
   std::vector<std::uint8_t> in_one_chunk;  // per sphere
+  std::vector<std::int32_t> split;         // the spheres not in one chunk, ascending
   std::vector<std::int64_t> pair_first;    // the first pair of each chunk, then the pair count
   int chunks = 0;  // the pass's chunk count the spheres were sorted for; 0: not yet
 
   // For the pass's chunks of pairs split at `first_pairs` (chunk count + 1 entries).
   void sort(std::int64_t sphere_count, const neighbor::SpherePairs& pairs,
             const WallCandidates& walls, std::span<const std::int64_t> first_pairs);
+  // `split` from `in_one_chunk`.
+  void list_split();
   IndexRange pair_range(int chunk) const { return {pair_first[chunk], pair_first[chunk + 1]}; }
 };
 

@@ -38,6 +38,14 @@ void SphereChunks::sort(std::int64_t sphere_count, const neighbor::SpherePairs& 
     for (std::int64_t k = wall_range.begin; k < wall_range.end; ++k) note(walls.sphere[k], chunk);
   }
   chunks = pass_chunks;
+  list_split();
+}
+
+void SphereChunks::list_split() {
+  split.clear();
+  for (std::size_t s = 0; s < in_one_chunk.size(); ++s) {
+    if (!in_one_chunk[s]) split.push_back(static_cast<std::int32_t>(s));
+  }
 }
 
 void summarise_contacts(std::span<const OverlapScan> pair_scans, const WallCandidates& walls,

@@ -32,6 +32,36 @@ struct ContactLoads {
   const SphereChunks& chunks;
 };
 
+// A sphere's loads from its incidence slots and wall runs, in ascending contact order, into its
+// sums: for a sphere whose pairs the pass split between chunks, which left its sums alone.
+POWDERDEM_LOOP_BODY inline void sum_slot_loads(const ContactLoads& loads, SphereArrays& spheres,
+                                               std::int32_t s) {
+  Vector3 force = Vector3::Zero();
+  Vector3 torque = Vector3::Zero();
+  for (std::int32_t slot = loads.incidence.pair_first[s]; slot < loads.incidence.pair_first[s + 1];
+       ++slot) {
+    force += loads.pairs.force_n.col(slot);
+    torque += loads.pairs.torque_n_m.col(slot);
+  }
+  for (std::int32_t k = loads.incidence.wall_first[s]; k < loads.incidence.wall_first[s + 1]; ++k) {
+    force += loads.walls.force_n.col(k);
+    torque += loads.walls.torque_n_m.col(k);
+  }
+  spheres.force_n.col(s) = force;
+  spheres.torque_n_m.col(s) = torque;
+}
+
+// sum_slot_loads for each sphere in `range` whose pairs the pass split (the spheres are those of
+// a range of bodies that are all spheres, or any range of spheres).
+inline void sum_split_sphere_loads(const ContactLoads& loads, SphereArrays& spheres,
+                                   IndexRange range) {
+  const std::vector<std::int32_t>& split = loads.chunks.split;
+  for (auto s = std::lower_bound(split.begin(), split.end(), range.begin);
+       s != split.end() && *s < range.end; ++s) {
+    sum_slot_loads(loads, spheres, *s);
+  }
+}
+
 // Force and torque on each sphere of body i, summed over its row of the incidence list (stored in
 // the sphere arrays) where the pass did not, then onto the body with gravity: torques about the
 // body's centre. kOneSphereEach: every body is a sphere (no clump, not even of one sphere), sphere
@@ -55,42 +85,23 @@ POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
     return torque + cross(Vector3(spheres.position_m.col(s) - bodies.position_m.col(i)), force);
   };
   for (int s = first; s < first + count; ++s) {
-    if (kEverySphereSummed || loads.chunks.in_one_chunk[s]) {  // the sums are complete
-      body_force += spheres.force_n.col(s);
-      body_torque += about_centre(s, spheres.torque_n_m.col(s), spheres.force_n.col(s));
-      continue;
-    }
-    Vector3 force = Vector3::Zero();
-    Vector3 torque = Vector3::Zero();
-    for (std::int32_t slot = loads.incidence.pair_first[s];
-         slot < loads.incidence.pair_first[s + 1]; ++slot) {
-      force += loads.pairs.force_n.col(slot);
-      torque += loads.pairs.torque_n_m.col(slot);
-    }
-    for (std::int32_t k = loads.incidence.wall_first[s]; k < loads.incidence.wall_first[s + 1];
-         ++k) {
-      force += loads.walls.force_n.col(k);
-      torque += loads.walls.torque_n_m.col(k);
-    }
-    spheres.force_n.col(s) = force;
-    spheres.torque_n_m.col(s) = torque;
-    body_force += force;
-    body_torque += about_centre(s, torque, force);
+    if (!kEverySphereSummed && !loads.chunks.in_one_chunk[s]) sum_slot_loads(loads, spheres, s);
+    body_force += spheres.force_n.col(s);
+    body_torque += about_centre(s, spheres.torque_n_m.col(s), spheres.force_n.col(s));
   }
   bodies.force_n.col(i) = body_force;
   bodies.torque_n_m.col(i) = body_torque;
 }
 
-// reduce_onto_body<true, kEverySphereSummed> over a range of bodies that are all spheres, each
-// body then given its second half kick (half_kick_sphere): one sweep over the raw arrays, with a
-// body's loads kept in registers from its sum to its kick. The arithmetic and its order are those
-// two kernels' (a test compares the bits). Through Eigen's columns, as two sweeps, the same work
-// took 1.6-1.9 times as long on one thread (docs/benchmarks.md, "Tenth pass"): the compiler
-// reloads each array's address after every store, not knowing that the arrays do not overlap.
-template <bool kEverySphereSummed>
-void reduce_and_kick_spheres(const ContactLoads& loads, const Vector3& gravity_m_per_s2,
-                             SphereArrays& spheres, BodyArrays& bodies, IndexRange range,
-                             double half_dt_s) {
+// reduce_onto_body<true, true> over a range of bodies that are all spheres, their sums complete
+// (sum_split_sphere_loads first where the pass ran split), each body then given its second half
+// kick (half_kick_sphere): one sweep over the raw arrays, with a body's loads kept in registers
+// from its sum to its kick. The arithmetic and its order are those two kernels' (a test compares
+// the bits). Through Eigen's columns, as two sweeps, the same work took 1.6-1.9 times as long on
+// one thread (docs/benchmarks.md, "Tenth pass"): the compiler reloads each array's address after
+// every store, not knowing that the arrays do not overlap.
+inline void reduce_and_kick_spheres(const Vector3& gravity_m_per_s2, SphereArrays& spheres,
+                                    BodyArrays& bodies, IndexRange range, double half_dt_s) {
   double* __restrict velocity = bodies.velocity_m_per_s.data();
   double* __restrict angular_velocity = bodies.angular_velocity_rad_per_s.data();
   double* __restrict body_force = bodies.force_n.data();
@@ -101,13 +112,6 @@ void reduce_and_kick_spheres(const ContactLoads& loads, const Vector3& gravity_m
   const double* __restrict sphere_torque = spheres.torque_n_m.data();
   const Vector3 gravity = gravity_m_per_s2;
   for (std::int64_t i = range.begin; i < range.end; ++i) {
-    if (!kEverySphereSummed && !loads.chunks.in_one_chunk[i]) {
-      // Its loads are in slots. Its elements are read and written here only through the two
-      // kernels, never through the pointers above, as __restrict requires.
-      reduce_onto_body<true, false>(loads, gravity_m_per_s2, spheres, bodies, i);
-      half_kick_sphere(bodies, half_dt_s, i);
-      continue;
-    }
     const double kick = half_dt_s / mass[i];
     const double turn = half_dt_s / inertia[3 * i];
     for (int axis = 0; axis < 3; ++axis) {

@@ -1,7 +1,8 @@
-// The spheres' reduction and second half kick in one sweep (reduce_and_kick_spheres) against the
-// two kernels it fuses, reduce_onto_body and half_kick_sphere, bit for bit: with every sphere's
-// loads summed by the pass (one thread), and with a third of them in incidence slots and wall
-// runs (a pass split between threads); some sums are -0, which the body's torque sum turns to +0.
+// The spheres' reduction and second half kick in one sweep (reduce_and_kick_spheres, after
+// sum_split_sphere_loads where the pass ran split) against the kernels it fuses, reduce_onto_body
+// and half_kick_sphere, bit for bit: with every sphere's loads summed by the pass (one thread),
+// and with a third of them in incidence slots and wall runs (a pass split between threads); some
+// sums are -0, which the body's torque sum turns to +0.
 
 #include <gtest/gtest.h>
 
@@ -72,6 +73,7 @@ struct Bed {
     fill(wall_results.torque_n_m, load);
     chunks.in_one_chunk.assign(kSpheres, 1);
     for (int s = 0; s < kSpheres; s += 3) chunks.in_one_chunk[s] = 0;
+    chunks.list_split();
   }
 
   ContactLoads loads() const { return {incidence, pair_results, wall_results, chunks}; }
@@ -81,8 +83,11 @@ template <bool kEverySphereSummed>
 void expect_the_kernels_bits() {
   Bed fused;
   Bed apart;
-  reduce_and_kick_spheres<kEverySphereSummed>(fused.loads(), fused.gravity_m_per_s2, fused.spheres,
-                                              fused.bodies, IndexRange{0, kSpheres}, kHalfDtS);
+  // In two ranges, as two chunks would.
+  for (const IndexRange range : {IndexRange{0, 10}, IndexRange{10, kSpheres}}) {
+    if (!kEverySphereSummed) sum_split_sphere_loads(fused.loads(), fused.spheres, range);
+    reduce_and_kick_spheres(fused.gravity_m_per_s2, fused.spheres, fused.bodies, range, kHalfDtS);
+  }
   for (int i = 0; i < kSpheres; ++i) {
     reduce_onto_body<true, kEverySphereSummed>(apart.loads(), apart.gravity_m_per_s2, apart.spheres,
                                                apart.bodies, i);
@@ -113,6 +118,19 @@ TEST(ReduceAndKickSpheres, GivesTheBitsOfTheTwoKernelsItFusesWithEverySphereSumm
 
 TEST(ReduceAndKickSpheres, GivesTheBitsOfTheTwoKernelsItFusesWithLoadsInSlots) {
   expect_the_kernels_bits<false>();
+}
+
+// Each chunk sums its own split spheres only: another chunk's, outside its range, it leaves
+// alone (another thread may be summing them).
+TEST(ReduceAndKickSpheres, SumsTheSlotsOfTheSplitSpheresInItsRangeOnly) {
+  Bed summed;
+  const Bed before;
+  sum_split_sphere_loads(summed.loads(), summed.spheres, IndexRange{4, 13});
+  for (int s = 0; s < kSpheres; ++s) {
+    const bool changes = s >= 4 && s < 13 && !summed.chunks.in_one_chunk[s];
+    EXPECT_EQ(summed.spheres.force_n.col(s) != before.spheres.force_n.col(s), changes) << s;
+    EXPECT_EQ(summed.spheres.torque_n_m.col(s) != before.spheres.torque_n_m.col(s), changes) << s;
+  }
 }
 
 }  // namespace

@@ -47,8 +47,10 @@ TEST(SphereChunks, ASphereWhosePairsAndWallsFallInTwoChunksGoesThroughSlots) {
   EXPECT_EQ(chunks.chunks, 2);
   // Sphere 7 has neither pairs nor walls: nothing to add, so any chunk "has" it.
   EXPECT_EQ(chunks.in_one_chunk, (std::vector<std::uint8_t>{1, 1, 1, 1, 0, 1, 1, 1}));
+  EXPECT_EQ(chunks.split, std::vector<std::int32_t>{4});
   chunks.sort(8, pairs, walls, std::vector<std::int64_t>{0, 4});  // one chunk has every sphere
   EXPECT_EQ(chunks.in_one_chunk, std::vector<std::uint8_t>(8, 1));
+  EXPECT_TRUE(chunks.split.empty());
 }
 
 TEST(SphereChunks, ASphereWithPairsInBothChunksGoesThroughSlots) {
@@ -58,6 +60,7 @@ TEST(SphereChunks, ASphereWithPairsInBothChunksGoesThroughSlots) {
   SphereChunks chunks;
   chunks.sort(5, pairs, WallCandidates{}, std::vector<std::int64_t>{0, 2, 4});
   EXPECT_EQ(chunks.in_one_chunk, (std::vector<std::uint8_t>{1, 1, 0, 1, 1}));
+  EXPECT_EQ(chunks.split, std::vector<std::int32_t>{2});
 }
 
 }  // namespace
