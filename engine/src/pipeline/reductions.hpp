@@ -51,8 +51,8 @@ POWDERDEM_LOOP_BODY inline void sum_slot_loads(const ContactLoads& loads, Sphere
   spheres.torque_n_m.col(s) = torque;
 }
 
-// sum_slot_loads for each sphere in `range` whose pairs the pass split (the spheres are those of
-// a range of bodies that are all spheres, or any range of spheres).
+// sum_slot_loads for each sphere in `range` whose pairs the pass split. Where every body is a
+// sphere, a range of bodies is the range of their spheres.
 inline void sum_split_sphere_loads(const ContactLoads& loads, SphereArrays& spheres,
                                    IndexRange range) {
   const std::vector<std::int32_t>& split = loads.chunks.split;
