@@ -15,7 +15,6 @@
 
 #include "core/cross.hpp"
 #include "core/parallel_for.hpp"
-#include "integrate/velocity_verlet.hpp"
 #include "neighbor/sphere_pairs.hpp"
 #include "pipeline/contact_pass.hpp"
 #include "powderdem/state.hpp"

@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "integrate/velocity_verlet.hpp"
 #include "pipeline/reductions.hpp"
 
 namespace powderdem {
