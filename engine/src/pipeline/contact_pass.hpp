@@ -145,14 +145,24 @@ inline IndexRange wall_chunk_range(const WallCandidates& walls, const neighbor::
 
 // The spheres whose listed pairs and wall candidates all fall in one chunk of a parallel pass:
 // that chunk alone adds their loads, pairs in ascending k and then walls, onto the spheres' sums
-// (cleared before the pass, with the gather), the additions the serial scatter makes. Only the
-// other spheres' pair loads go through incidence slots: on two threads those near the plane
-// where the lists are split, 1.7 % of the settled bench-settle-20k bed and 4 % of the 5k one
-// (CellList's traversal order makes that plane the box's smallest section).
+// (cleared before the pass, with the gather), the additions the serial scatter makes. The other
+// spheres are split: on two threads those near the plane where the lists are split, 1.7 % of the
+// settled bench-settle-20k bed and 4 % of the 5k one (CellList's traversal order makes that plane
+// the box's smallest section). The first chunk with one of a split sphere's pairs adds that
+// chunk's pair loads onto its sums too, as they come first in ascending k; the later chunks'
+// pair loads go through its incidence slots, and its wall loads stay at their contacts, for the
+// reductions to add in order.
 struct SphereChunks {
   std::vector<std::uint8_t> in_one_chunk;  // per sphere
   std::vector<std::int32_t> split;         // the spheres not in one chunk, ascending
-  std::vector<std::int64_t> pair_first;    // the first pair of each chunk, then the pair count
+  // Per sphere: the first chunk with one of its pairs (-1: none), and how many of its incidence
+  // slots (the first ones, as they ascend in k) that chunk's pairs fill.
+  std::vector<std::int16_t> first_pair_chunk;
+  std::vector<std::int32_t> first_chunk_slots;
+  // Per chunk: the end of its first pairs that have a sphere whose first chunk is an earlier one
+  // (those near where the chunk starts); past it, the chunk adds every pair's loads onto sums.
+  std::vector<std::int64_t> shared_pairs_end;
+  std::vector<std::int64_t> pair_first;  // the first pair of each chunk, then the pair count
   int chunks = 0;  // the pass's chunk count the spheres were sorted for; 0: not yet
 
   // For the pass's chunks of pairs split at `first_pairs` (chunk count + 1 entries).
@@ -163,21 +173,26 @@ struct SphereChunks {
   IndexRange pair_range(int chunk) const { return {pair_first[chunk], pair_first[chunk + 1]}; }
 };
 
-// Where a pair's loads go. Into its incidence slots, or onto the sums of a sphere in one chunk
-// (SlotLoads), on any number of threads; or, on one thread, straight onto the two spheres' sums
-// (SphereSums) as the pairs are evaluated in ascending k, and then the walls': the additions the
-// reduction of the slots and wall runs would make, in the same order, without storing and
-// reading the loads back.
-struct SlotLoads {
+// Where a pair's loads go on one chunk of a parallel pass (SphereChunks): onto the sums of a
+// sphere whose first chunk this is, else into its incidence slot. kShared: the chunk's first
+// pairs, where a sphere may have an earlier first chunk; past them every sphere's first chunk is
+// this one, and the loads go onto sums without a test (the test cost the two-thread pass 3 %,
+// docs/benchmarks.md, "Twelfth pass").
+template <bool kShared>
+struct ChunkLoads {
   const Incidence& incidence;
   ContactResults& out;
   const SphereChunks& chunks;
   Eigen::Matrix3Xd& force_n;  // the spheres' sums
   Eigen::Matrix3Xd& torque_n_m;
+  int chunk;
 
+  POWDERDEM_LOOP_BODY bool onto_sums(int s) const {
+    return !kShared || chunks.first_pair_chunk[s] == chunk;
+  }
   POWDERDEM_LOOP_BODY void add(std::int64_t k, int a, int b, const Vector3& force_on_b,
                                const Vector3& torque_on_a, const Vector3& torque_on_b) {
-    if (chunks.in_one_chunk[a]) {
+    if (onto_sums(a)) {
       force_n.col(a) -= force_on_b;
       torque_n_m.col(a) -= torque_on_a;
     } else {
@@ -187,7 +202,7 @@ struct SlotLoads {
       out.force_n.col(slot_a) = -force_on_b;
       out.torque_n_m.col(slot_a) = -torque_on_a;
     }
-    if (chunks.in_one_chunk[b]) {
+    if (onto_sums(b)) {
       force_n.col(b) += force_on_b;
       torque_n_m.col(b) += torque_on_b;
     } else {
@@ -196,15 +211,45 @@ struct SlotLoads {
       out.torque_n_m.col(slot_b) = torque_on_b;
     }
   }
+  // Both slots, whichever way the loads went: a later split may read either.
   POWDERDEM_LOOP_BODY void clear(std::int64_t k) {
     out.clear(k, incidence.slot_of_a[k], incidence.slot_of_b[k]);
   }
-  // The other spheres' wall loads stay at their contacts: the reductions add each one's run.
+  // A split sphere's wall loads stay at their contacts: the reductions add each one's run after
+  // its slots.
   POWDERDEM_LOOP_BODY void add_wall(int s, const Vector3& force, const Vector3& torque) {
     if (!chunks.in_one_chunk[s]) return;
     force_n.col(s) += force;
     torque_n_m.col(s) += torque;
   }
+};
+
+// Where a pair's loads go. On any number of threads, as each chunk's ChunkLoads say (SlotLoads);
+// or, on one thread, straight onto the two spheres' sums (SphereSums) as the pairs are evaluated
+// in ascending k, and then the walls': the additions the reduction of the slots and wall runs
+// would make, in the same order, without storing and reading the loads back. Each hands a chunk's
+// pairs to `evaluate(loads, pairs)` in ascending runs, and gives the loads for its walls.
+struct SlotLoads {
+  const Incidence& incidence;
+  ContactResults& out;
+  const SphereChunks& chunks;
+  Eigen::Matrix3Xd& force_n;
+  Eigen::Matrix3Xd& torque_n_m;
+
+  template <bool kShared>
+  ChunkLoads<kShared> of_chunk(int chunk) const {
+    return {incidence, out, chunks, force_n, torque_n_m, chunk};
+  }
+  template <class Evaluate>
+  POWDERDEM_LOOP_BODY void for_pairs(int chunk, IndexRange range, const Evaluate& evaluate) const {
+    const std::int64_t shared_end =
+        std::clamp(chunks.shared_pairs_end[chunk], range.begin, range.end);
+    ChunkLoads<true> shared = of_chunk<true>(chunk);
+    evaluate(shared, IndexRange{range.begin, shared_end});
+    ChunkLoads<false> own = of_chunk<false>(chunk);
+    evaluate(own, IndexRange{shared_end, range.end});
+  }
+  ChunkLoads<true> for_walls(int chunk) const { return of_chunk<true>(chunk); }
 };
 
 struct SphereSums {
@@ -230,6 +275,11 @@ struct SphereSums {
     force_n.col(s) += force;
     torque_n_m.col(s) += torque;
   }
+  template <class Evaluate>
+  POWDERDEM_LOOP_BODY void for_pairs(int, IndexRange range, const Evaluate& evaluate) {
+    evaluate(*this, range);
+  }
+  SphereSums& for_walls(int) { return *this; }
 };
 
 namespace contact_pass {
@@ -495,13 +545,16 @@ bool evaluate_contacts(const ContactInputs& in, const PairContacts& pairs,
                        std::span<const std::int64_t> pair_first, ChunkBalance& balance) {
   return for_each_balanced_chunk(balance, pair_first, [&](int chunk, IndexRange range) {
     OverlapScan scan;
-    contact_pass::pairs_in_blocks<Law>(in, pairs.pairs, pairs.history, pairs.rolling, pairs.results,
-                                       loads, scan, range);
+    loads.for_pairs(chunk, range, [&](auto& run_loads, IndexRange run) POWDERDEM_LOOP_BODY {
+      contact_pass::pairs_in_blocks<Law>(in, pairs.pairs, pairs.history, pairs.rolling,
+                                         pairs.results, run_loads, scan, run);
+    });
     pair_scans[chunk] = scan;
+    auto wall_loads = loads.for_walls(chunk);
     run_range(
         [&](std::int64_t k) POWDERDEM_LOOP_BODY {
           contact_pass::wall<Law>(in, walls.candidates, walls.walls, walls.history[k],
-                                  walls.rolling, walls.results, loads, k);
+                                  walls.rolling, walls.results, wall_loads, k);
         },
         wall_chunk_range(walls.candidates, pairs.pairs, pair_first, chunk));
   });

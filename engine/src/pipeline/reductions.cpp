@@ -24,18 +24,33 @@ void SphereChunks::sort(std::int64_t sphere_count, const neighbor::SpherePairs& 
   const int pass_chunks = static_cast<int>(first_pairs.size()) - 1;
   pair_first.assign(first_pairs.begin(), first_pairs.end());
   in_one_chunk.assign(n, 1);
+  first_pair_chunk.assign(n, -1);
+  first_chunk_slots.assign(n, 0);
   std::vector<int> chunk_of(n, -1);
   auto note = [&](std::int32_t s, int chunk) {
     if (chunk_of[s] < 0) chunk_of[s] = chunk;
     if (chunk_of[s] != chunk) in_one_chunk[s] = 0;
   };
+  auto note_pair = [&](std::int32_t s, int chunk) {
+    if (first_pair_chunk[s] < 0) first_pair_chunk[s] = static_cast<std::int16_t>(chunk);
+    if (first_pair_chunk[s] == chunk) ++first_chunk_slots[s];
+    note(s, chunk);
+  };
   for (int chunk = 0; chunk < pass_chunks; ++chunk) {
     for (std::int64_t k = pair_first[chunk]; k < pair_first[chunk + 1]; ++k) {
-      note(pairs.a[k], chunk);
-      note(pairs.b[k], chunk);
+      note_pair(pairs.a[k], chunk);
+      note_pair(pairs.b[k], chunk);
     }
     const IndexRange wall_range = wall_chunk_range(walls, pairs, pair_first, chunk);
     for (std::int64_t k = wall_range.begin; k < wall_range.end; ++k) note(walls.sphere[k], chunk);
+  }
+  shared_pairs_end.assign(static_cast<std::size_t>(pass_chunks), 0);
+  for (int chunk = 0; chunk < pass_chunks; ++chunk) {
+    std::int64_t end = pair_first[chunk];
+    for (std::int64_t k = pair_first[chunk]; k < pair_first[chunk + 1]; ++k) {
+      if (first_pair_chunk[pairs.a[k]] < chunk || first_pair_chunk[pairs.b[k]] < chunk) end = k + 1;
+    }
+    shared_pairs_end[chunk] = end;
   }
   chunks = pass_chunks;
   list_split();

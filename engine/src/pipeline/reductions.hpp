@@ -31,14 +31,14 @@ struct ContactLoads {
   const SphereChunks& chunks;
 };
 
-// A sphere's loads from its incidence slots and wall runs, in ascending contact order, into its
-// sums: for a sphere whose pairs the pass split between chunks, which left its sums alone.
+// A split sphere's sums completed: onto the loads of its first chunk's pairs, which the pass added
+// to them, those in its later incidence slots and then its wall runs, in ascending contact order.
 POWDERDEM_LOOP_BODY inline void sum_slot_loads(const ContactLoads& loads, SphereArrays& spheres,
                                                std::int32_t s) {
-  Vector3 force = Vector3::Zero();
-  Vector3 torque = Vector3::Zero();
-  for (std::int32_t slot = loads.incidence.pair_first[s]; slot < loads.incidence.pair_first[s + 1];
-       ++slot) {
+  Vector3 force = spheres.force_n.col(s);
+  Vector3 torque = spheres.torque_n_m.col(s);
+  for (std::int32_t slot = loads.incidence.pair_first[s] + loads.chunks.first_chunk_slots[s];
+       slot < loads.incidence.pair_first[s + 1]; ++slot) {
     force += loads.pairs.force_n.col(slot);
     torque += loads.pairs.torque_n_m.col(slot);
   }

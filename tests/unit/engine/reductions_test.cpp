@@ -75,6 +75,9 @@ struct Bed {
     chunks.in_one_chunk.assign(kSpheres, 1);
     for (int s = 0; s < kSpheres; s += 3) chunks.in_one_chunk[s] = 0;
     chunks.list_split();
+    // A split sphere's first slot was its first chunk's, whose pass added it onto the sums.
+    chunks.first_chunk_slots.assign(kSpheres, 0);
+    for (const std::int32_t s : chunks.split) chunks.first_chunk_slots[s] = 1;
   }
 
   ContactLoads loads() const { return {incidence, pair_results, wall_results, chunks}; }
@@ -131,6 +134,130 @@ TEST(ReduceAndKickSpheres, SumsTheSlotsOfTheSplitSpheresInItsRangeOnly) {
     const bool changes = s >= 4 && s < 13 && !summed.chunks.in_one_chunk[s];
     EXPECT_EQ(summed.spheres.force_n.col(s) != before.spheres.force_n.col(s), changes) << s;
     EXPECT_EQ(summed.spheres.torque_n_m.col(s) != before.spheres.torque_n_m.col(s), changes) << s;
+  }
+}
+
+// The contact pass in three chunks, then the split spheres' sums completed, against the pass in
+// one chunk (the serial scatter), bit for bit: a chain of spheres along x, each touching the next
+// and a wall below it, with pairs to spheres further on that are out of reach, so that spheres
+// near where the chunks meet have pairs, slots and walls in two chunks.
+TEST(SplitPass, GivesTheSphereSumsOfThePassInOneChunk) {
+  using Law = contact::ContactLaw<false, true, false>;  // Hertz, Mindlin, no adhesion
+  constexpr int kChain = 300;
+  constexpr double kRadius = 10e-6;
+  std::mt19937_64 random(11);
+  std::uniform_real_distribution<double> jitter(-0.2e-6, 0.2e-6);
+  std::uniform_real_distribution<double> speed(-0.01, 0.01);
+  Eigen::Matrix3Xd position_m(3, kChain);
+  Eigen::Matrix3Xd velocity_m_per_s(3, kChain);
+  Eigen::Matrix3Xd angular_velocity_rad_per_s(3, kChain);
+  for (int s = 0; s < kChain; ++s) {
+    position_m.col(s) = Vector3(s * (2 * kRadius - 0.3e-6), jitter(random), kRadius - 0.2e-6);
+    for (int axis = 0; axis < 3; ++axis) {
+      velocity_m_per_s(axis, s) = speed(random);
+      angular_velocity_rad_per_s(axis, s) = 100.0 * speed(random);
+    }
+  }
+  const Eigen::VectorXd radius_m = Eigen::VectorXd::Constant(kChain, kRadius);
+  std::vector<std::int32_t> owner(kChain);
+  for (int s = 0; s < kChain; ++s) owner[s] = s;
+  const std::vector<std::int32_t> material(kChain, 0);
+  const Eigen::VectorXd temperature_k = Eigen::VectorXd::Constant(kChain, 300.0);
+  const contact::MaterialPairTable table{std::vector<Material>{Material{}}};
+  const contact::ContactSettings settings;
+  const ContactInputs inputs{position_m,
+                             velocity_m_per_s,
+                             radius_m,
+                             owner,
+                             material,
+                             angular_velocity_rad_per_s,
+                             temperature_k,
+                             table,
+                             settings,
+                             1e-8,
+                             0.0};
+  neighbor::SpherePairs pairs;
+  for (int a = 0; a < kChain; ++a) {
+    for (const int step : {1, 3, 7}) {
+      if (a + step < kChain) pairs.add(a, a + step, Vector3::Zero());
+    }
+  }
+  WallCandidates walls;
+  for (int s = 0; s < kChain; ++s) {
+    walls.sphere.push_back(s);
+    walls.wall.push_back(0);
+  }
+  const std::vector<Wall> wall_list{Wall{}};  // the plane z = 0, normal +z
+  Incidence incidence;
+  incidence.build(kChain, pairs, walls.sphere);
+  const auto pair_count = static_cast<Eigen::Index>(pairs.size());
+  const auto wall_count = static_cast<Eigen::Index>(walls.size());
+
+  struct Pass {
+    std::vector<contact::ContactHistory> pair_history;
+    std::vector<contact::ContactHistory> wall_history;
+    ContactResults pair_results;
+    ContactResults wall_results;
+    SphereArrays spheres;
+  };
+  auto fresh = [&] {
+    Pass pass;
+    pass.pair_history.assign(pairs.size(), contact::ContactHistory{});
+    pass.wall_history.assign(walls.size(), contact::ContactHistory{});
+    pass.pair_results.resize(pair_count, 2 * pair_count);
+    pass.wall_results.resize(wall_count, wall_count);
+    resize_fields(pass.spheres, kChain);
+    pass.spheres.force_n.setZero();  // as the gather clears them
+    pass.spheres.torque_n_m.setZero();
+    return pass;
+  };
+  auto contacts = [&](Pass& pass) {
+    return std::pair{PairContacts{pairs, pass.pair_history, nullptr, pass.pair_results},
+                     WallContacts{walls, wall_list, pass.wall_history, nullptr, pass.wall_results}};
+  };
+
+  Pass serial = fresh();
+  std::vector<OverlapScan> one_scan(1);
+  ChunkBalance one_chunk(1, 0.0);
+  const auto [serial_pairs, serial_walls] = contacts(serial);
+  evaluate_contacts<Law>(
+      inputs, serial_pairs, serial_walls,
+      SphereSums{serial.pair_results, serial.spheres.force_n, serial.spheres.torque_n_m}, one_scan,
+      std::vector<std::int64_t>{0, pair_count}, one_chunk);
+
+  Pass split = fresh();
+  const std::vector<std::int64_t> pair_first{0, pair_count / 3 + 5, 2 * pair_count / 3 - 4,
+                                             pair_count};
+  SphereChunks chunks;
+  chunks.sort(kChain, pairs, walls, pair_first);
+  ASSERT_GE(chunks.split.size(), 2u);
+  ASSERT_GT(chunks.shared_pairs_end[1], pair_first[1]);
+  ASSERT_LT(chunks.shared_pairs_end[1], pair_first[2]);
+  std::vector<OverlapScan> three_scans(3);
+  ChunkBalance three_chunks(1, 0.0);
+  const auto [split_pairs, split_walls] = contacts(split);
+  evaluate_contacts<Law>(inputs, split_pairs, split_walls,
+                         SlotLoads{incidence, split.pair_results, chunks, split.spheres.force_n,
+                                   split.spheres.torque_n_m},
+                         three_scans, pair_first, three_chunks);
+  // A later chunk leaves a split sphere's sums to its first chunk (they run at the same time) and
+  // puts its loads in the sphere's slots: sphere 107, the last that chunk 0 reaches, touches 108.
+  int loaded_later_slots = 0;
+  for (const std::int32_t s : chunks.split) {
+    for (std::int32_t slot = incidence.pair_first[s] + chunks.first_chunk_slots[s];
+         slot < incidence.pair_first[s + 1]; ++slot) {
+      loaded_later_slots += split.pair_results.force_n.col(slot) != Vector3::Zero();
+    }
+  }
+  EXPECT_GT(loaded_later_slots, 0);
+  const ContactLoads loads{incidence, split.pair_results, split.wall_results, chunks};
+  sum_split_sphere_loads(loads, split.spheres, IndexRange{0, kChain});
+
+  EXPECT_TRUE(same_bits(split.spheres.force_n, serial.spheres.force_n));
+  EXPECT_TRUE(same_bits(split.spheres.torque_n_m, serial.spheres.torque_n_m));
+  // The loads are there: every sphere touches its neighbours and the wall.
+  for (int s = 0; s < kChain; ++s) {
+    ASSERT_NE(serial.spheres.force_n(2, s), 0.0) << s;
   }
 }
 

@@ -61,6 +61,28 @@ TEST(SphereChunks, ASphereWithPairsInBothChunksGoesThroughSlots) {
   chunks.sort(5, pairs, WallCandidates{}, std::vector<std::int64_t>{0, 2, 4});
   EXPECT_EQ(chunks.in_one_chunk, (std::vector<std::uint8_t>{1, 1, 0, 1, 1}));
   EXPECT_EQ(chunks.split, std::vector<std::int32_t>{2});
+  // Sphere 2's first chunk, 0, fills its first two slots (pairs 0 and 1) and adds them onto its
+  // sums; both of chunk 1's pairs have sphere 2, so chunk 1 tests them all.
+  EXPECT_EQ(chunks.first_pair_chunk, (std::vector<std::int16_t>{0, 0, 0, 1, 1}));
+  EXPECT_EQ(chunks.first_chunk_slots, (std::vector<std::int32_t>{1, 1, 2, 1, 1}));
+  EXPECT_EQ(chunks.shared_pairs_end, (std::vector<std::int64_t>{0, 4}));
+}
+
+// Three chunks: the spheres a chunk shares with an earlier one lie at its start, and past the
+// last pair with one of them the chunk adds every pair's loads onto sums.
+TEST(SphereChunks, EachChunkTestsOnlyThePairsUpToItsLastWithAnEarlierChunksSphere) {
+  neighbor::SpherePairs pairs;
+  for (const auto& [a, b] : {std::pair{0, 1}, {1, 2}, {2, 3}, {3, 4}, {4, 5}, {5, 6}, {6, 7}})
+    pairs.add(a, b, Vector3::Zero());
+  pairs.add(8, 9, Vector3::Zero());  // no sphere of another chunk
+  SphereChunks chunks;
+  chunks.sort(10, pairs, WallCandidates{}, std::vector<std::int64_t>{0, 2, 5, 8});
+  // Chunk 1 is pairs 2-4, (2,3) (3,4) (4,5): sphere 2 came first in chunk 0. Chunk 2 is pairs
+  // 5-7, (5,6) (6,7) (8,9): sphere 5 came first in chunk 1.
+  EXPECT_EQ(chunks.shared_pairs_end, (std::vector<std::int64_t>{0, 3, 6}));
+  EXPECT_EQ(chunks.first_pair_chunk, (std::vector<std::int16_t>{0, 0, 0, 1, 1, 1, 2, 2, 2, 2}));
+  EXPECT_EQ(chunks.first_chunk_slots, (std::vector<std::int32_t>{1, 2, 1, 2, 2, 1, 2, 1, 1, 1}));
+  EXPECT_EQ(chunks.split, (std::vector<std::int32_t>{2, 5}));
 }
 
 }  // namespace
