@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include "pass_spheres.hpp"
 #include "pipeline/contact_pass.hpp"
 
 namespace powderdem {
@@ -20,24 +21,14 @@ constexpr double kApart = 1e-6;  // gap between the spheres of a pair out of rea
 
 // Pairs (2i, 2i + 1) along x, 100 um apart, each pair's second sphere at +x. Pair i is in
 // contact where i % 3 == 0, with overlap `overlap_of(i)`; the others are kApart apart.
-struct PairRow {
+struct PairRow : PassSpheres {
   static constexpr int kPairs = 2 * contact_pass::PairBlock::kPairs + 7;  // blocks: two and a bit
   static double overlap_of(int i) { return 0.1e-6 + 1e-10 * i; }
   static bool touches(int i) { return i % 3 == 0; }
 
-  Eigen::Matrix3Xd position_m = Eigen::Matrix3Xd::Zero(3, 2 * kPairs);
-  Eigen::Matrix3Xd velocity_m_per_s = Eigen::Matrix3Xd::Zero(3, 2 * kPairs);
-  Eigen::VectorXd radius_m = Eigen::VectorXd::Constant(2 * kPairs, kRadius);
-  std::vector<std::int32_t> owner;
-  std::vector<std::int32_t> material = std::vector<std::int32_t>(2 * kPairs, 0);
-  Eigen::Matrix3Xd angular_velocity_rad_per_s = Eigen::Matrix3Xd::Zero(3, 2 * kPairs);
-  Eigen::VectorXd temperature_k = Eigen::VectorXd::Constant(2 * kPairs, 300.0);
-  contact::MaterialPairTable table{std::vector<Material>{Material{}}};
-  contact::ContactSettings settings;
   neighbor::SpherePairs pairs;
 
-  PairRow() {
-    for (int s = 0; s < 2 * kPairs; ++s) owner.push_back(s);
+  PairRow() : PassSpheres(2 * kPairs, kRadius) {
     for (int i = 0; i < kPairs; ++i) {
       const double x = 100e-6 * i;
       const double centres = 2 * kRadius + (touches(i) ? -overlap_of(i) : kApart);
@@ -46,19 +37,7 @@ struct PairRow {
       pairs.add(2 * i, 2 * i + 1, Vector3::Zero());
     }
   }
-  ContactInputs inputs() const {
-    return {position_m,
-            velocity_m_per_s,
-            radius_m,
-            owner,
-            material,
-            angular_velocity_rad_per_s,
-            temperature_k,
-            table,
-            settings,
-            1e-8,
-            0.0};
-  }
+  ContactInputs inputs() const { return PassSpheres::inputs(1e-8); }
 };
 
 struct PassOutput {

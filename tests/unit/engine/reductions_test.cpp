@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "integrate/velocity_verlet.hpp"
+#include "pass_spheres.hpp"
 #include "pipeline/reductions.hpp"
 
 namespace powderdem {
@@ -148,34 +149,15 @@ TEST(SplitPass, GivesTheSphereSumsOfThePassInOneChunk) {
   std::mt19937_64 random(11);
   std::uniform_real_distribution<double> jitter(-0.2e-6, 0.2e-6);
   std::uniform_real_distribution<double> speed(-0.01, 0.01);
-  Eigen::Matrix3Xd position_m(3, kChain);
-  Eigen::Matrix3Xd velocity_m_per_s(3, kChain);
-  Eigen::Matrix3Xd angular_velocity_rad_per_s(3, kChain);
+  PassSpheres chain(kChain, kRadius);
   for (int s = 0; s < kChain; ++s) {
-    position_m.col(s) = Vector3(s * (2 * kRadius - 0.3e-6), jitter(random), kRadius - 0.2e-6);
+    chain.position_m.col(s) = Vector3(s * (2 * kRadius - 0.3e-6), jitter(random), kRadius - 0.2e-6);
     for (int axis = 0; axis < 3; ++axis) {
-      velocity_m_per_s(axis, s) = speed(random);
-      angular_velocity_rad_per_s(axis, s) = 100.0 * speed(random);
+      chain.velocity_m_per_s(axis, s) = speed(random);
+      chain.angular_velocity_rad_per_s(axis, s) = 100.0 * speed(random);
     }
   }
-  const Eigen::VectorXd radius_m = Eigen::VectorXd::Constant(kChain, kRadius);
-  std::vector<std::int32_t> owner(kChain);
-  for (int s = 0; s < kChain; ++s) owner[s] = s;
-  const std::vector<std::int32_t> material(kChain, 0);
-  const Eigen::VectorXd temperature_k = Eigen::VectorXd::Constant(kChain, 300.0);
-  const contact::MaterialPairTable table{std::vector<Material>{Material{}}};
-  const contact::ContactSettings settings;
-  const ContactInputs inputs{position_m,
-                             velocity_m_per_s,
-                             radius_m,
-                             owner,
-                             material,
-                             angular_velocity_rad_per_s,
-                             temperature_k,
-                             table,
-                             settings,
-                             1e-8,
-                             0.0};
+  const ContactInputs inputs = chain.inputs(1e-8);
   neighbor::SpherePairs pairs;
   for (int a = 0; a < kChain; ++a) {
     for (const int step : {1, 3, 7}) {
