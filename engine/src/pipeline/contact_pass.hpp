@@ -176,8 +176,8 @@ struct SphereChunks {
 // Where a pair's loads go on one chunk of a parallel pass (SphereChunks): onto the sums of a
 // sphere whose first chunk this is, else into its incidence slot. kShared: the chunk's first
 // pairs, where a sphere may have an earlier first chunk; past them every sphere's first chunk is
-// this one, and the loads go onto sums without a test (the test cost the two-thread pass 3 %,
-// docs/benchmarks.md, "Twelfth pass").
+// this one, and the loads go onto sums without a test (made in every pair, it cost the pass in two
+// chunks 3 % over the one-thread pass, both on one core: docs/benchmarks.md, "Twelfth pass").
 template <bool kShared>
 struct ChunkLoads {
   const Incidence& incidence;
