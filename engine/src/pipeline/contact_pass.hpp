@@ -28,10 +28,11 @@ namespace powderdem {
 
 // Where the loads of each contact go. Every sphere has a row of slots, one per listed pair it
 // belongs to, ascending in the pair index k (CSR: pair_first[s] .. pair_first[s + 1]); pair k
-// writes the load on a into slot_of_a[k] and the load on b into slot_of_b[k]. Every slot has one
-// writer, so the pass needs no atomics, and a sphere's loads lie side by side in memory for the
-// reduction. Wall candidates are listed by sphere, so their rows are runs of the list itself
-// (wall_first). Built at each list rebuild.
+// writes the load on a into slot_of_a[k] and the load on b into slot_of_b[k] where the pass does
+// not add it onto the sphere's sums (SphereChunks). Every slot has one writer, so the pass needs
+// no atomics, and a sphere's loads lie side by side in memory for the reduction. Wall candidates
+// are listed by sphere, so their rows are runs of the list itself (wall_first). Built at each list
+// rebuild.
 struct Incidence {
   std::vector<std::int32_t> pair_first;
   std::vector<std::int32_t> slot_of_a;

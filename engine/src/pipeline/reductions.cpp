@@ -36,21 +36,20 @@ void SphereChunks::sort(std::int64_t sphere_count, const neighbor::SpherePairs& 
     if (first_pair_chunk[s] == chunk) ++first_chunk_slots[s];
     note(s, chunk);
   };
+  shared_pairs_end.assign(static_cast<std::size_t>(pass_chunks), 0);
   for (int chunk = 0; chunk < pass_chunks; ++chunk) {
+    std::int64_t shared_end = pair_first[chunk];
     for (std::int64_t k = pair_first[chunk]; k < pair_first[chunk + 1]; ++k) {
       note_pair(pairs.a[k], chunk);
       note_pair(pairs.b[k], chunk);
+      // Noted, each sphere's first chunk is an earlier one or this.
+      if (first_pair_chunk[pairs.a[k]] < chunk || first_pair_chunk[pairs.b[k]] < chunk) {
+        shared_end = k + 1;
+      }
     }
+    shared_pairs_end[chunk] = shared_end;
     const IndexRange wall_range = wall_chunk_range(walls, pairs, pair_first, chunk);
     for (std::int64_t k = wall_range.begin; k < wall_range.end; ++k) note(walls.sphere[k], chunk);
-  }
-  shared_pairs_end.assign(static_cast<std::size_t>(pass_chunks), 0);
-  for (int chunk = 0; chunk < pass_chunks; ++chunk) {
-    std::int64_t end = pair_first[chunk];
-    for (std::int64_t k = pair_first[chunk]; k < pair_first[chunk + 1]; ++k) {
-      if (first_pair_chunk[pairs.a[k]] < chunk || first_pair_chunk[pairs.b[k]] < chunk) end = k + 1;
-    }
-    shared_pairs_end[chunk] = end;
   }
   chunks = pass_chunks;
   list_split();

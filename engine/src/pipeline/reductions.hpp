@@ -1,10 +1,11 @@
 #pragma once
-// The reductions after the contact pass: the loads in each sphere's incidence row summed, then
-// onto bodies, and the diagnostics combined from the pass's per-chunk scans in list order. Each
-// sphere and each body is written by one thread, and each sums its terms in ascending contact order
-// (pairs, then walls): the same additions in the same order as a serial scatter over the lists,
-// for any thread count. The kernels here work on one body or one range; the step composes them
-// into one parallel region with the second half kick (contact_forces.cpp).
+// The reductions after the contact pass: the sums of the spheres whose pairs the pass split
+// completed from their incidence rows, every sphere's then onto its body, and the diagnostics
+// combined from the pass's per-chunk scans in list order. Each sphere and each body is written by
+// one thread, and each sums its terms in ascending contact order (pairs, then walls): the same
+// additions in the same order as a serial scatter over the lists, for any thread count. The kernels
+// here work on one body or one range; the step composes them into one parallel region with the
+// second half kick (contact_forces.cpp).
 
 #include <algorithm>
 #include <cstdint>
@@ -61,11 +62,11 @@ inline void sum_split_sphere_loads(const ContactLoads& loads, SphereArrays& sphe
   }
 }
 
-// Force and torque on each sphere of body i, summed over its row of the incidence list (stored in
-// the sphere arrays) where the pass did not, then onto the body with gravity: torques about the
-// body's centre. kOneSphereEach: every body is a sphere (no clump, not even of one sphere), sphere
-// i (the loop over a body's spheres compiles away). kEverySphereSummed: the pass added every
-// sphere's loads (SphereSums, one thread).
+// Force and torque on each sphere of body i, completed from its later slots and wall run where
+// the pass split its pairs (sum_slot_loads, stored in the sphere arrays), then onto the body with
+// gravity: torques about the body's centre. kOneSphereEach: every body is a sphere (no clump, not
+// even of one sphere), sphere i (the loop over a body's spheres compiles away). kEverySphereSummed:
+// the pass added every sphere's loads (SphereSums, one thread).
 template <bool kOneSphereEach, bool kEverySphereSummed>
 POWDERDEM_LOOP_BODY inline void reduce_onto_body(const ContactLoads& loads,
                                                  const Vector3& gravity_m_per_s2,
