@@ -28,3 +28,7 @@ powderdem_warnings(bench_stable_step)
 add_executable(bench_cross_core bench_cross_core.cpp)
 target_link_libraries(bench_cross_core PRIVATE powderdem_engine_internal)
 powderdem_warnings(bench_cross_core)
+# What N threads of the team reach where the work divides exactly: the ceiling for those figures.
+add_executable(bench_team_ceiling bench_team_ceiling.cpp)
+target_link_libraries(bench_team_ceiling PRIVATE powderdem_engine_internal)
+powderdem_warnings(bench_team_ceiling)

@@ -1,0 +1,213 @@
+// What N threads of the engine's team reach on this machine where the work divides exactly and no
+// cache line moves between the cores: the ceiling for the "N threads ÷ one" figures of
+// docs/benchmarks.md ("Thirteenth pass"). Two measurements, each in rounds that alternate one
+// thread and N in the same process:
+// - compute: steps of three calls of the team, sized as a settled bench-settle-5k step's stages
+//   on one thread (kick 34 us, contact pass 352 us, reductions 16 us), of arithmetic in
+//   registers only. What it loses against N is the team's start and join and the time the host
+//   takes a vCPU away (a call waits for its slowest thread).
+// - sweep: the reductions' sweep (reduce_and_kick_spheres' loads and stores) over 5,000 bodies,
+//   each chunk its own bodies, after a call that streams 4 MB of other data as the contact pass
+//   does. What it loses is also what a short sweep from memory costs each thread to start.
+// Before them, how much time the host takes from each thread: each spins on the clock for a
+// second, and every gap of 5 us or more between two readings is time it did not run.
+//
+//   build/bench/bench_team_ceiling [rounds] [threads]
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "core/parallel_for.hpp"
+
+namespace {
+
+using powderdem::chunk_range;
+using powderdem::for_each_chunk;
+using powderdem::IndexRange;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kMaxThreads = 64;
+// Iterations of `registers_only` in a microsecond of one core, about, on the benchmark VM: the
+// stage sizes below are nominal, and the ratio does not depend on them.
+constexpr double kIterationsPerUs = 600.0;
+constexpr double kStageUs[3] = {34.0, 352.0, 16.0};
+constexpr int kComputeSteps = 2000;
+constexpr int kBodies = 5000;
+constexpr std::size_t kStreamedDoubles = 4 << 17;  // 4 MB
+constexpr int kSweepSteps = 4000;
+
+struct alignas(64) ChunkSink {
+  double value = 0.0;
+};
+
+// Four independent chains that settle at 2: no overflow, no subnormals, no memory.
+double registers_only(std::int64_t iterations, double seed) {
+  double a = seed, b = seed + 1.0, c = seed + 2.0, d = seed + 3.0;
+  for (std::int64_t i = 0; i < iterations; ++i) {
+    a = a * 0.5 + 1.0;
+    b = b * 0.5 + 1.0;
+    c = c * 0.5 + 1.0;
+    d = d * 0.5 + 1.0;
+  }
+  return a + b + c + d;
+}
+
+double us_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+}
+
+// Microseconds a step of the three calls on `threads` threads.
+double compute_step_us(int threads, std::vector<ChunkSink>& sinks) {
+  const auto start = Clock::now();
+  for (int step = 0; step < kComputeSteps; ++step) {
+    for (const double stage_us : kStageUs) {
+      const auto iterations = static_cast<std::int64_t>(stage_us * kIterationsPerUs) / threads;
+      for_each_chunk(threads, [&](int chunk) {
+        sinks[chunk].value += registers_only(iterations, 1.0 + chunk);
+      });
+    }
+  }
+  return us_since(start) / kComputeSteps;
+}
+
+struct SweepArrays {
+  std::vector<double> velocity = std::vector<double>(3 * kBodies, 1e-3);
+  std::vector<double> angular_velocity = std::vector<double>(3 * kBodies, 1e-3);
+  std::vector<double> body_force = std::vector<double>(3 * kBodies, 0.0);
+  std::vector<double> body_torque = std::vector<double>(3 * kBodies, 0.0);
+  std::vector<double> mass = std::vector<double>(kBodies, 1e-11);
+  std::vector<double> inertia = std::vector<double>(3 * kBodies, 1e-21);
+  std::vector<double> sphere_force = std::vector<double>(3 * kBodies, 1e-9);
+  std::vector<double> sphere_torque = std::vector<double>(3 * kBodies, 1e-18);
+  std::vector<double> streamed = std::vector<double>(kStreamedDoubles, 1.0);
+};
+
+void sweep_bodies(SweepArrays& arrays, IndexRange range) {
+  double* __restrict velocity = arrays.velocity.data();
+  double* __restrict angular_velocity = arrays.angular_velocity.data();
+  double* __restrict body_force = arrays.body_force.data();
+  double* __restrict body_torque = arrays.body_torque.data();
+  const double* __restrict mass = arrays.mass.data();
+  const double* __restrict inertia = arrays.inertia.data();
+  const double* __restrict sphere_force = arrays.sphere_force.data();
+  const double* __restrict sphere_torque = arrays.sphere_torque.data();
+  const double gravity[3] = {0.0, 0.0, -9.81};
+  const double half_dt_s = 5e-8;
+  for (std::int64_t i = range.begin; i < range.end; ++i) {
+    const double kick = half_dt_s / mass[i];
+    const double turn = half_dt_s / inertia[3 * i];
+    for (int axis = 0; axis < 3; ++axis) {
+      const std::int64_t k = 3 * i + axis;
+      const double force = mass[i] * gravity[axis] + sphere_force[k];
+      const double torque = 0.0 + sphere_torque[k];
+      body_force[k] = force;
+      body_torque[k] = torque;
+      velocity[k] += kick * force;
+      angular_velocity[k] += turn * torque;
+    }
+  }
+}
+
+// Microseconds a call of the sweep on `threads` threads.
+double sweep_call_us(int threads, SweepArrays& arrays) {
+  double sweep_us = 0.0;
+  for (int step = 0; step < kSweepSteps; ++step) {
+    for_each_chunk(threads, [&](int chunk) {
+      const IndexRange range = chunk_range(kStreamedDoubles, chunk, threads);
+      for (std::int64_t i = range.begin; i < range.end; ++i) {
+        arrays.streamed[i] = arrays.streamed[i] * 0.5 + 1.0;
+      }
+    });
+    const auto start = Clock::now();
+    for_each_chunk(threads,
+                   [&](int chunk) { sweep_bodies(arrays, chunk_range(kBodies, chunk, threads)); });
+    sweep_us += us_since(start);
+  }
+  return sweep_us / kSweepSteps;
+}
+
+struct Gaps {
+  std::int64_t count = 0;
+  double seconds = 0.0;
+};
+
+// Each of `threads` chunks spins on the clock for `seconds`, and notes the gaps.
+std::vector<Gaps> clock_gaps(int threads, double seconds) {
+  constexpr double kGapS = 5e-6;
+  std::vector<Gaps> gaps(static_cast<std::size_t>(threads));
+  for_each_chunk(threads, [&](int chunk) {
+    Gaps found;
+    const auto start = Clock::now();
+    for (auto last = start;;) {
+      const auto now = Clock::now();
+      const double gap_s = std::chrono::duration<double>(now - last).count();
+      last = now;
+      if (gap_s >= kGapS) {
+        ++found.count;
+        found.seconds += gap_s;
+      }
+      if (std::chrono::duration<double>(now - start).count() >= seconds) break;
+    }
+    gaps[chunk] = found;
+  });
+  return gaps;
+}
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+// Alternates one thread and `threads` for `rounds` rounds; prints the medians and the ratio.
+template <class Measure>
+void compare(const char* what, const char* unit, int rounds, int threads, Measure measure) {
+  measure(threads);  // the team started, caches warm
+  std::vector<double> one, many, ratio;
+  for (int round = 0; round < rounds; ++round) {
+    one.push_back(measure(1));
+    many.push_back(measure(threads));
+    ratio.push_back(one.back() / many.back());
+  }
+  std::printf("%s: 1 thread %.1f us %s, %d threads %.1f: %.3f (median of %d rounds, %.3f-%.3f)\n",
+              what, median(one), unit, threads, median(many), median(ratio), rounds,
+              *std::min_element(ratio.begin(), ratio.end()),
+              *std::max_element(ratio.begin(), ratio.end()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int rounds = argc > 1 ? std::atoi(argv[1]) : 5;
+  const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
+  if (rounds < 1 || rounds > 1000) {
+    std::fprintf(stderr, "bench_team_ceiling: rounds must be in [1, 1000], got %s\n", argv[1]);
+    return 2;
+  }
+  if (threads < 2 || threads > kMaxThreads) {
+    std::fprintf(stderr, "bench_team_ceiling: threads must be in [2, %d], got %s\n", kMaxThreads,
+                 argv[2]);
+    return 2;
+  }
+  constexpr double kGapSeconds = 1.0;
+  std::printf("time the host took, each thread spinning for %.0f s:", kGapSeconds);
+  const std::vector<Gaps> gaps = clock_gaps(threads, kGapSeconds);
+  for (std::size_t t = 0; t < gaps.size(); ++t) {
+    std::printf("%s thread %zu %.2f %% in %lld gaps of 5 us or more", t ? ";" : "", t,
+                100.0 * gaps[t].seconds / kGapSeconds, static_cast<long long>(gaps[t].count));
+  }
+  std::printf("\n");
+  std::vector<ChunkSink> sinks(kMaxThreads);
+  compare("compute, three calls a step", "a step", rounds, threads,
+          [&](int team) { return compute_step_us(team, sinks); });
+  SweepArrays arrays;
+  compare("reductions' sweep over 5,000 bodies", "a call", rounds, threads,
+          [&](int team) { return sweep_call_us(team, arrays); });
+  double checksum = arrays.velocity[0];
+  for (const ChunkSink& sink : sinks) checksum += sink.value;
+  std::printf("(checksum %g)\n", checksum);
+  return 0;
+}
