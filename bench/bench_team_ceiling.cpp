@@ -1,7 +1,7 @@
 // What N threads of the engine's team reach on this machine where the work divides exactly and no
 // cache line moves between the cores: the ceiling for the "N threads ÷ one" figures of
-// docs/benchmarks.md ("Thirteenth pass"). Two measurements, each in rounds that alternate one
-// thread and N in the same process:
+// docs/benchmarks.md ("Thirteenth pass"). Two of its measurements run in rounds that alternate
+// one thread and N in the same process:
 // - compute: steps of three calls of the team, sized as a settled bench-settle-5k step's stages
 //   on one thread (kick 34 us, contact pass 352 us, reductions 16 us), of arithmetic in
 //   registers only. What it loses against N is the team's start and join and the time the host
@@ -30,8 +30,8 @@ using powderdem::IndexRange;
 using Clock = std::chrono::steady_clock;
 
 constexpr int kMaxThreads = 64;
-// Iterations of `registers_only` in a microsecond of one core, about, on the benchmark VM: the
-// stage sizes below are nominal, and the ratio does not depend on them.
+// Iterations of `registers_only` in a microsecond of one core, about, on the benchmark VM: on
+// another machine the stages take other times, in the same proportions.
 constexpr double kIterationsPerUs = 600.0;
 constexpr double kStageUs[3] = {34.0, 352.0, 16.0};
 constexpr int kComputeSteps = 2000;
