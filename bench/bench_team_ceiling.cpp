@@ -6,7 +6,7 @@
 //   on one thread (kick 34 us, contact pass 352 us, reductions 16 us), of arithmetic in
 //   registers only. What it loses against N is the team's start and join and the time the host
 //   takes a vCPU away (a call waits for its slowest thread).
-// - sweep: the reductions' sweep (reduce_and_kick_spheres' loads and stores) over 5,000 bodies,
+// - sweep: the reductions' sweep (the engine's reduce_and_kick_spheres) over 5,000 bodies,
 //   each chunk its own bodies, after a call that streams 4 MB of other data as the contact pass
 //   does. What it loses is also what a short sweep from memory costs each thread to start.
 // Before them, how much time the host takes from each thread: each spins on the clock for a
@@ -21,6 +21,8 @@
 #include <vector>
 
 #include "core/parallel_for.hpp"
+#include "pipeline/reductions.hpp"
+#include "powderdem/state.hpp"
 
 namespace {
 
@@ -38,6 +40,8 @@ constexpr int kComputeSteps = 2000;
 constexpr int kBodies = 5000;
 constexpr std::size_t kStreamedDoubles = 4 << 17;  // 4 MB
 constexpr int kSweepSteps = 4000;
+const powderdem::Vector3 kGravity{0.0, 0.0, -9.81};
+constexpr double kHalfDtS = 5e-8;
 
 struct alignas(64) ChunkSink {
   double value = 0.0;
@@ -74,42 +78,21 @@ double compute_step_us(int threads, std::vector<ChunkSink>& sinks) {
 }
 
 struct SweepArrays {
-  std::vector<double> velocity = std::vector<double>(3 * kBodies, 1e-3);
-  std::vector<double> angular_velocity = std::vector<double>(3 * kBodies, 1e-3);
-  std::vector<double> body_force = std::vector<double>(3 * kBodies, 0.0);
-  std::vector<double> body_torque = std::vector<double>(3 * kBodies, 0.0);
-  std::vector<double> mass = std::vector<double>(kBodies, 1e-11);
-  std::vector<double> inertia = std::vector<double>(3 * kBodies, 1e-21);
-  std::vector<double> sphere_force = std::vector<double>(3 * kBodies, 1e-9);
-  std::vector<double> sphere_torque = std::vector<double>(3 * kBodies, 1e-18);
+  powderdem::BodyArrays bodies;
+  powderdem::SphereArrays spheres;
   std::vector<double> streamed = std::vector<double>(kStreamedDoubles, 1.0);
-};
 
-void sweep_bodies(SweepArrays& arrays, IndexRange range) {
-  double* __restrict velocity = arrays.velocity.data();
-  double* __restrict angular_velocity = arrays.angular_velocity.data();
-  double* __restrict body_force = arrays.body_force.data();
-  double* __restrict body_torque = arrays.body_torque.data();
-  const double* __restrict mass = arrays.mass.data();
-  const double* __restrict inertia = arrays.inertia.data();
-  const double* __restrict sphere_force = arrays.sphere_force.data();
-  const double* __restrict sphere_torque = arrays.sphere_torque.data();
-  const double gravity[3] = {0.0, 0.0, -9.81};
-  const double half_dt_s = 5e-8;
-  for (std::int64_t i = range.begin; i < range.end; ++i) {
-    const double kick = half_dt_s / mass[i];
-    const double turn = half_dt_s / inertia[3 * i];
-    for (int axis = 0; axis < 3; ++axis) {
-      const std::int64_t k = 3 * i + axis;
-      const double force = mass[i] * gravity[axis] + sphere_force[k];
-      const double torque = 0.0 + sphere_torque[k];
-      body_force[k] = force;
-      body_torque[k] = torque;
-      velocity[k] += kick * force;
-      angular_velocity[k] += turn * torque;
-    }
+  SweepArrays() {
+    powderdem::resize_fields(bodies, kBodies);
+    powderdem::resize_fields(spheres, kBodies);
+    bodies.velocity_m_per_s.setConstant(1e-3);
+    bodies.angular_velocity_rad_per_s.setConstant(1e-3);
+    bodies.mass_kg.setConstant(1.4e-11);
+    bodies.principal_inertia_kg_m2.setConstant(3e-21);
+    spheres.force_n.setConstant(1e-9);
+    spheres.torque_n_m.setConstant(1e-18);
   }
-}
+};
 
 // Microseconds a call of the sweep on `threads` threads.
 double sweep_call_us(int threads, SweepArrays& arrays) {
@@ -122,8 +105,10 @@ double sweep_call_us(int threads, SweepArrays& arrays) {
       }
     });
     const auto start = Clock::now();
-    for_each_chunk(threads,
-                   [&](int chunk) { sweep_bodies(arrays, chunk_range(kBodies, chunk, threads)); });
+    for_each_chunk(threads, [&](int chunk) {
+      powderdem::reduce_and_kick_spheres(kGravity, arrays.spheres, arrays.bodies,
+                                         chunk_range(kBodies, chunk, threads), kHalfDtS);
+    });
     sweep_us += us_since(start);
   }
   return sweep_us / kSweepSteps;
@@ -206,7 +191,7 @@ int main(int argc, char** argv) {
   SweepArrays arrays;
   compare("reductions' sweep over 5,000 bodies", "a call", rounds, threads,
           [&](int team) { return sweep_call_us(team, arrays); });
-  double checksum = arrays.velocity[0];
+  double checksum = arrays.bodies.velocity_m_per_s(0, 0);
   for (const ChunkSink& sink : sinks) checksum += sink.value;
   std::printf("(checksum %g)\n", checksum);
   return 0;
