@@ -42,6 +42,8 @@ constexpr std::size_t kStreamedDoubles = 4 << 17;  // 4 MB
 constexpr int kSweepSteps = 4000;
 const powderdem::Vector3 kGravity{0.0, 0.0, -9.81};
 constexpr double kHalfDtS = 5e-8;
+constexpr double kGapSeconds = 1.0;  // each thread's spin on the clock
+constexpr double kShortestGapUs = 5.0;
 
 struct alignas(64) ChunkSink {
   double value = 0.0;
@@ -119,9 +121,8 @@ struct Gaps {
   double seconds = 0.0;
 };
 
-// Each of `threads` chunks spins on the clock for `seconds`, and notes the gaps.
-std::vector<Gaps> clock_gaps(int threads, double seconds) {
-  constexpr double kGapS = 5e-6;
+// Each of `threads` chunks spins on the clock for kGapSeconds, and notes the gaps.
+std::vector<Gaps> clock_gaps(int threads) {
   std::vector<Gaps> gaps(static_cast<std::size_t>(threads));
   for_each_chunk(threads, [&](int chunk) {
     Gaps found;
@@ -130,11 +131,11 @@ std::vector<Gaps> clock_gaps(int threads, double seconds) {
       const auto now = Clock::now();
       const double gap_s = std::chrono::duration<double>(now - last).count();
       last = now;
-      if (gap_s >= kGapS) {
+      if (gap_s >= 1e-6 * kShortestGapUs) {
         ++found.count;
         found.seconds += gap_s;
       }
-      if (std::chrono::duration<double>(now - start).count() >= seconds) break;
+      if (std::chrono::duration<double>(now - start).count() >= kGapSeconds) break;
     }
     gaps[chunk] = found;
   });
@@ -177,12 +178,12 @@ int main(int argc, char** argv) {
                  argv[2]);
     return 2;
   }
-  constexpr double kGapSeconds = 1.0;
   std::printf("time the host took, each thread spinning for %.0f s:", kGapSeconds);
-  const std::vector<Gaps> gaps = clock_gaps(threads, kGapSeconds);
+  const std::vector<Gaps> gaps = clock_gaps(threads);
   for (std::size_t t = 0; t < gaps.size(); ++t) {
-    std::printf("%s thread %zu %.2f %% in %lld gaps of 5 us or more", t ? ";" : "", t,
-                100.0 * gaps[t].seconds / kGapSeconds, static_cast<long long>(gaps[t].count));
+    std::printf("%s thread %zu %.2f %% in %lld gaps of %.0f us or more", t ? ";" : "", t,
+                100.0 * gaps[t].seconds / kGapSeconds, static_cast<long long>(gaps[t].count),
+                kShortestGapUs);
   }
   std::printf("\n");
   std::vector<ChunkSink> sinks(kMaxThreads);
