@@ -8,7 +8,8 @@
 //   takes a vCPU away (a call waits for its slowest thread).
 // - sweep: the reductions' sweep (the engine's reduce_and_kick_spheres) over 5,000 bodies,
 //   each chunk its own bodies, after a call that streams 4 MB of other data as the contact pass
-//   does. What it loses is also what a short sweep from memory costs each thread to start.
+//   does. What it loses beyond compute's is what splitting a short sweep from memory costs: on
+//   the benchmark VM, in the host's slow state, each half took more than half the whole.
 // Before them, how much time the host takes from each thread: each spins on the clock for a
 // second, and every gap of 5 us or more between two readings is time it did not run.
 //

@@ -223,7 +223,8 @@ TEST(SplitPass, GivesTheSphereSumsOfThePassInOneChunk) {
                                    split.spheres.torque_n_m},
                          three_scans, pair_first, three_chunks);
   // A later chunk leaves a split sphere's sums to its first chunk (they run at the same time) and
-  // puts its loads in the sphere's slots: sphere 107, the last that chunk 0 reaches, touches 108.
+  // puts its loads in the sphere's slots: sphere 106, the last that chunk 0 reaches (through the
+  // pair (99, 106), out of reach), touches 105 and 107 in chunk 1.
   int loaded_later_slots = 0;
   for (const std::int32_t s : chunks.split) {
     for (std::int32_t slot = incidence.pair_first[s] + chunks.first_chunk_slots[s];
