@@ -57,7 +57,7 @@ void RouterLoop::run(zmq::socket_t& control) {
          ++n) {
       std::vector<zmq::message_t> frames = receive_multipart(requests_);
       if (frames.empty()) break;
-      peers_.took_message(source_descriptor(frames.front()), frames.front().to_string_view());
+      peers_.took_request(frames);
       serve(frames);
     }
     peers_.enforce();

@@ -119,6 +119,11 @@ void PeerLedger::took_message(int fd, std::string_view routing_id) {
   if (!routing_id.empty()) routing_ids_.insert_or_assign(std::string(routing_id), fd);
 }
 
+void PeerLedger::took_request(std::span<zmq::message_t> frames) {
+  if (frames.empty()) return;
+  took_message(source_descriptor(frames.back()), frames.front().to_string_view());
+}
+
 bool PeerLedger::queue_reply(std::string_view routing_id, std::size_t bytes) {
   const auto id = routing_ids_.find(std::string(routing_id));
   if (id == routing_ids_.end()) return true;

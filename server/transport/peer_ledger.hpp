@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <map>
 #include <set>
+#include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -52,6 +53,10 @@ class PeerLedger {
   // so far is accounted for. `routing_id` (a ROUTER's first frame) names the connection for
   // replies.
   void took_message(int fd, std::string_view routing_id = {});
+  // A whole request [routing id][frames...] taken from a ROUTER socket. Its connection is that
+  // of the last frame: the routing-id frame the socket prepends carries no descriptor when a
+  // poll fetched the message ahead.
+  void took_request(std::span<zmq::message_t> frames);
   // `bytes` are about to be queued towards the connection of `routing_id`. False when the peer
   // is over its backlog: it is disconnected, and the bytes should be dropped.
   bool queue_reply(std::string_view routing_id, std::size_t bytes);

@@ -265,6 +265,21 @@ class UnboundedMemory(LimitsTestCase):
         self.assertLess(growth, 200 * MIB, f"the server grew by {growth / MIB:.0f} MiB")
         self.assert_ping_within(1.0)
 
+    def test_a_client_that_waits_for_each_reply_is_never_cut_off(self):
+        # Requests sent one at a time, each after the reply to the one before, adding up to far
+        # more than the unfinished-bytes limit and the largest socket receive buffer: each is
+        # taken whole, so none of it counts as unfinished.
+        with open("/proc/sys/net/ipv4/tcp_rmem") as tcp_rmem:
+            largest_receive_buffer = int(tcp_rmem.read().split()[2])
+        size = MAX_MESSAGE_BYTES // 2
+        count = (2 * MAX_MESSAGE_BYTES + largest_receive_buffer) // size + 16
+        peer = self.raw_peer()
+        for n in range(count):
+            peer.send(b"\xff" * size)  # not a Request: answered INVALID_ARGUMENT at once
+            reply = peer.receive(timeout_s=10.0)
+            self.assertEqual(reply.status, service_pb2.STATUS_CODE_INVALID_ARGUMENT, f"request {n}")
+        self.assertNotIn("disconnected", self.server.log_tail(400))
+
     def test_a_client_that_never_reads_its_replies_is_disconnected(self):
         run = self.client.create_run(small_scenes.settle())
         before = peak_resident_bytes(self.server.process.pid)

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <optional>
 #include <sstream>
-#include <thread>
 
 #include "logging.hpp"
 #include "transport/frames.hpp"
@@ -27,11 +26,13 @@ struct Watched {
     endpoint = socket.get(zmq::sockopt::last_endpoint);
   }
 
-  // Runs the owner's loop (events, what `serve` makes of each message, enforce) until the log
-  // says `text` or `limit` passes.
-  template <class Serve>
-  bool logs_within(std::string_view text, std::chrono::milliseconds limit, Serve serve) {
+  // Runs the owner's loop (events, what `serve` makes of each message, enforce) until `done()`
+  // or `limit` passes; false when the limit passed.
+  template <class Done, class Serve>
+  bool serve_until(Done done, std::chrono::milliseconds limit, Serve serve) {
     const auto deadline = Clock::now() + limit;
+    zmq::pollitem_t items[] = {{socket.handle(), 0, ZMQ_POLLIN, 0},
+                               {ledger->monitor().handle(), 0, ZMQ_POLLIN, 0}};
     while (Clock::now() < deadline) {
       ledger->take_events();
       for (auto frames = receive_multipart(socket); !frames.empty();
@@ -39,10 +40,16 @@ struct Watched {
         serve(frames);
       }
       ledger->enforce();
-      if (log.str().find(text) != std::string::npos) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      if (done()) return true;
+      poll_sockets(items, std::chrono::milliseconds(5));
     }
     return false;
+  }
+
+  // serve_until the log says `text`.
+  template <class Serve>
+  bool logs_within(std::string_view text, std::chrono::milliseconds limit, Serve serve) {
+    return serve_until([&] { return log.str().find(text) != std::string::npos; }, limit, serve);
   }
 
   zmq::socket_t socket;
@@ -73,15 +80,21 @@ TEST(PeerLedger, WholeRequestsAreAccountedFor) {
   zmq::socket_t client(context, zmq::socket_type::dealer);
   client.set(zmq::sockopt::linger, 0);
   client.connect(router.endpoint);
-  // 16 MiB in requests of 32 KiB, far over the limit and any receive buffer (net.ipv4.tcp_rmem),
-  // each taken as it comes: nothing unfinished piles up.
+  // 16 MiB in requests of 32 KiB, far over the limit and any receive buffer (net.ipv4.tcp_rmem).
+  // Each is sent once the one before was taken: the owner keeps pace, so nothing unfinished piles
+  // up. (Requests sent all at once may queue in ZeroMQ faster than the owner takes them, and
+  // queued whole requests count against the limit too.)
   const std::string body(32 << 10, 'x');
   int taken = 0;
-  for (int n = 0; n < 512; ++n) client.send(zmq::buffer(body));
-  router.logs_within("disconnected", kShort, [&](std::vector<zmq::message_t>& frames) {
-    router.ledger->took_message(source_descriptor(frames.front()), frames.front().to_string_view());
+  auto take = [&](std::vector<zmq::message_t>& frames) {
+    router.ledger->took_request(frames);
     ++taken;
-  });
+  };
+  for (int n = 0; n < 512; ++n) {
+    client.send(zmq::buffer(body));
+    auto taken_or_cut_off = [&] { return taken > n || !router.log.str().empty(); };
+    if (!router.serve_until(taken_or_cut_off, kLong, take)) break;
+  }
   EXPECT_EQ(taken, 512);
   EXPECT_EQ(router.log.str(), "");
 }
