@@ -150,10 +150,7 @@ void PeerLedger::subscription(int fd, std::string_view message) {
   const std::string topic(message.substr(1));
   if (message.front() != '\x00' && message.front() != '\x01') return;  // not a subscription
   if (message.front() == '\x00') {
-    if (const auto held = connection.subscriptions.find(topic);
-        held != connection.subscriptions.end()) {
-      connection.subscriptions.erase(held);
-    }
+    connection.subscriptions.erase(topic);
     return;
   }
   connection.subscriptions.insert(topic);

@@ -75,7 +75,9 @@ class PeerLedger {
     std::string peer;  // "address:port", for the log and to tell a reused descriptor apart
     std::uint64_t taken_bytes = 0;
     std::uint64_t queued_bytes = 0;
-    std::multiset<std::string> subscriptions;
+    // As the XPUB holds them for the connection: a topic subscribed again is held once, and one
+    // unsubscription ends it (a SUB counts its own and sends the unsubscription with the last).
+    std::set<std::string> subscriptions;
     bool disconnected = false;
   };
 

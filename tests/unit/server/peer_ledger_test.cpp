@@ -52,6 +52,14 @@ struct Watched {
     return serve_until([&] { return log.str().find(text) != std::string::npos; }, limit, serve);
   }
 
+  // What the publisher makes of the messages an XPUB receives.
+  void take_subscriptions(std::vector<zmq::message_t>& frames) {
+    for (zmq::message_t& frame : frames) {
+      ledger->took_message(source_descriptor(frame));
+      ledger->subscription(source_descriptor(frame), frame.to_string_view());
+    }
+  }
+
   zmq::socket_t socket;
   std::ostringstream log;
   Logger logger;
@@ -109,15 +117,32 @@ TEST(PeerLedger, SubscriptionsPastTheCapDisconnectAndUnsubscribingFreesRoom) {
   zmq::socket_t subscriber(context, zmq::socket_type::sub);
   subscriber.set(zmq::sockopt::linger, 0);
   subscriber.connect(stream.endpoint);
-  auto count = [&](std::vector<zmq::message_t>& frames) {
-    for (zmq::message_t& frame : frames) {
-      stream.ledger->took_message(source_descriptor(frame));
-      stream.ledger->subscription(source_descriptor(frame), frame.to_string_view());
-    }
-  };
+  auto count = [&](std::vector<zmq::message_t>& frames) { stream.take_subscriptions(frames); };
   subscriber.set(zmq::sockopt::subscribe, "run/a/");
   subscriber.set(zmq::sockopt::subscribe, "run/b/");
   subscriber.set(zmq::sockopt::unsubscribe, "run/a/");
+  subscriber.set(zmq::sockopt::subscribe, "run/c/");
+  EXPECT_FALSE(stream.logs_within("disconnected", kShort, count)) << stream.log.str();
+  subscriber.set(zmq::sockopt::subscribe, "run/d/");
+  EXPECT_TRUE(stream.logs_within("more than 2 subscriptions", kLong, count)) << stream.log.str();
+}
+
+TEST(PeerLedger, ATopicSubscribedAgainIsHeldOnceAndItsLastUnsubscriptionEndsIt) {
+  zmq::context_t context;
+  Watched stream(context, zmq::socket_type::xpub,
+                 {.max_unfinished_bytes = 8192,
+                  .unfinished_limit_source = "test",
+                  .max_backlog_bytes = 1 << 20,
+                  .max_subscriptions = 2});
+  zmq::socket_t subscriber(context, zmq::socket_type::sub);
+  subscriber.set(zmq::sockopt::linger, 0);
+  subscriber.connect(stream.endpoint);
+  auto count = [&](std::vector<zmq::message_t>& frames) { stream.take_subscriptions(frames); };
+  // Three subscriptions of one topic reach the XPUB; the SUB counts them, and sends one
+  // unsubscription, with the third.
+  for (int n = 0; n < 3; ++n) subscriber.set(zmq::sockopt::subscribe, "run/a/");
+  for (int n = 0; n < 3; ++n) subscriber.set(zmq::sockopt::unsubscribe, "run/a/");
+  subscriber.set(zmq::sockopt::subscribe, "run/b/");
   subscriber.set(zmq::sockopt::subscribe, "run/c/");
   EXPECT_FALSE(stream.logs_within("disconnected", kShort, count)) << stream.log.str();
   subscriber.set(zmq::sockopt::subscribe, "run/d/");
