@@ -87,7 +87,8 @@ void RouterLoop::serve(std::vector<zmq::message_t>& frames) {
   }
   if (!reply) return;
   std::string body = finish_reply(context, *reply, logger_);
-  if (!context.envelope.empty() && !peers_.queue_reply(context.envelope.front(), body.size())) {
+  if (!context.envelope.empty() &&
+      !peers_.queue_reply(context.envelope.front(), body.size(), context.envelope.size() + 1)) {
     return;
   }
   send_reply_frames(requests_, context.envelope, std::move(body));
@@ -104,7 +105,7 @@ void RouterLoop::forward_replies(int limit) {
 void RouterLoop::send_to_peer(std::vector<zmq::message_t>& frames) {
   std::size_t bytes = 0;
   for (const zmq::message_t& frame : frames) bytes += frame.size();
-  if (!peers_.queue_reply(frames.front().to_string_view(), bytes)) return;
+  if (!peers_.queue_reply(frames.front().to_string_view(), bytes, frames.size())) return;
   for (std::size_t f = 0; f < frames.size(); ++f) {
     // A ROUTER drops what it cannot route (the client has gone) rather than blocking.
     requests_.send(frames[f],

@@ -52,6 +52,9 @@ std::string bind_socket(zmq::socket_t& socket, const std::string& endpoint, cons
   const BindTarget target = bind_target(endpoint);
   try {
     if (target.ipv6) socket.set(zmq::sockopt::ipv6, true);
+    // On TCP the connection's PeerLedger bounds what is queued towards a peer, in bytes; a
+    // high-water mark would drop, unseen, messages it has charged. ipc keeps ZeroMQ's.
+    if (target.endpoint.starts_with("tcp://")) socket.set(zmq::sockopt::sndhwm, 0);
     socket.bind(target.endpoint);
   } catch (const zmq::error_t& e) {
     throw std::runtime_error(std::string("cannot bind the ") + role + " socket to " + endpoint +

@@ -124,19 +124,19 @@ void PeerLedger::took_request(std::span<zmq::message_t> frames) {
   took_message(source_descriptor(frames.back()), frames.front().to_string_view());
 }
 
-bool PeerLedger::queue_reply(std::string_view routing_id, std::size_t bytes) {
+bool PeerLedger::queue_reply(std::string_view routing_id, std::size_t bytes, std::size_t frames) {
   const auto id = routing_ids_.find(std::string(routing_id));
   if (id == routing_ids_.end()) return true;
   const auto it = connections_.find(id->second);
   if (it == connections_.end()) return true;
-  return charge(it->first, it->second, bytes);
+  return charge(it->first, it->second, bytes, frames);
 }
 
-void PeerLedger::publish(std::string_view topic, std::size_t bytes) {
+void PeerLedger::publish(std::string_view topic, std::size_t bytes, std::size_t frames) {
   for (auto& [fd, connection] : connections_) {
     for (const std::string& prefix : connection.subscriptions) {
       if (topic.starts_with(prefix)) {
-        charge(fd, connection, bytes);
+        charge(fd, connection, bytes, frames);
         break;
       }
     }
@@ -162,13 +162,21 @@ void PeerLedger::subscription(int fd, std::string_view message) {
   }
 }
 
-bool PeerLedger::charge(int fd, Connection& connection, std::size_t bytes) {
+bool PeerLedger::charge(int fd, Connection& connection, std::size_t bytes, std::size_t frames) {
   if (connection.disconnected) return false;
   const auto counts = tcp_counts(fd);
   if (!counts) return true;
   // What is queued beyond what the peer acknowledged: ZeroMQ's queue and the kernel's send
-  // buffer. The first message to an idle peer always goes, however large.
-  const std::uint64_t backlog = unsigned_difference(connection.queued_bytes, counts->acked);
+  // buffer. The acknowledged count also takes in ZeroMQ's framing, so the bytes err short and a
+  // peer that has read everything owes nothing. The first message to an idle peer always goes,
+  // however large.
+  auto& in_flight = connection.in_flight;
+  while (!in_flight.empty() && in_flight.front().end <= counts->acked) {
+    connection.in_flight_frames -= in_flight.front().frames;
+    in_flight.pop_front();
+  }
+  const std::uint64_t backlog = unsigned_difference(connection.queued_bytes, counts->acked) +
+                                kHeldPerFrameBytes * connection.in_flight_frames;
   if (backlog > limits_.max_backlog_bytes) {
     disconnect(fd, connection,
                "it left " + std::to_string(backlog) + " bytes unread, over the limit of " +
@@ -176,6 +184,8 @@ bool PeerLedger::charge(int fd, Connection& connection, std::size_t bytes) {
     return false;
   }
   connection.queued_bytes = std::max(connection.queued_bytes, counts->acked) + bytes;
+  in_flight.push_back({connection.queued_bytes, frames});
+  connection.in_flight_frames += frames;
   return true;
 }
 

@@ -11,6 +11,7 @@
 // belongs to the thread that owns the socket. Non-TCP connections (ipc) are not tracked.
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <set>
 #include <span>
@@ -33,7 +34,8 @@ struct PeerLimits {
   // arriving, or several queued), beyond the kernel's receive buffer.
   std::uint64_t max_unfinished_bytes = 0;
   std::string unfinished_limit_source;  // where the figure comes from, for the log
-  // Bytes queued towards a connection and not yet acknowledged by its peer.
+  // What is queued towards a connection and not yet acknowledged by its peer: the bytes, and
+  // what ZeroMQ holds for each frame beside them (PeerLedger::kHeldPerFrameBytes).
   std::uint64_t max_backlog_bytes = 0;
   // Subscriptions held by one connection (stream socket only; 0: not counted).
   std::size_t max_subscriptions = 0;
@@ -57,12 +59,19 @@ class PeerLedger {
   // of the last frame: the routing-id frame the socket prepends carries no descriptor when a
   // poll fetched the message ahead.
   void took_request(std::span<zmq::message_t> frames);
-  // `bytes` are about to be queued towards the connection of `routing_id`. False when the peer
-  // is over its backlog: it is disconnected, and the bytes should be dropped.
-  bool queue_reply(std::string_view routing_id, std::size_t bytes);
-  // A stream message of `bytes` under `topic` is about to be published; every subscriber it
-  // reaches is charged, and disconnected when over its backlog.
-  void publish(std::string_view topic, std::size_t bytes);
+  // A message of `bytes` in `frames` is about to be queued towards the connection of
+  // `routing_id`. False when the peer is over its backlog: it is disconnected, and the message
+  // should be dropped.
+  bool queue_reply(std::string_view routing_id, std::size_t bytes, std::size_t frames);
+  // A stream message of `bytes` in `frames` under `topic` is about to be published; every
+  // subscriber it reaches is charged, and disconnected when over its backlog.
+  void publish(std::string_view topic, std::size_t bytes, std::size_t frames);
+
+  // The ledger is exact only where the socket queues every message it is given: the owner sets
+  // ZMQ_SNDHWM to 0 (no limit), so that the backlog limit is the only one and nothing charged is
+  // dropped unseen. Beside its bytes, ZeroMQ holds a message handle (zmq_msg_t) for each queued
+  // frame, and the ledger a record for each message.
+  static constexpr std::uint64_t kHeldPerFrameBytes = 64 + 16;
   // A subscription message (XPUB: "\x01topic" or "\x00topic") from connection `fd`.
   void subscription(int fd, std::string_view message);
   // Disconnects every connection with more unfinished bytes than allowed; call often (the
@@ -74,7 +83,15 @@ class PeerLedger {
   struct Connection {
     std::string peer;  // "address:port", for the log and to tell a reused descriptor apart
     std::uint64_t taken_bytes = 0;
-    std::uint64_t queued_bytes = 0;
+    std::uint64_t queued_bytes = 0;  // all ever queued, in the units of TCP's acknowledged count
+    // The messages queued and not yet acknowledged whole: where each ends in queued_bytes, and
+    // its frames.
+    struct InFlight {
+      std::uint64_t end = 0;
+      std::uint64_t frames = 0;
+    };
+    std::deque<InFlight> in_flight;
+    std::uint64_t in_flight_frames = 0;
     // As the XPUB holds them for the connection: a topic subscribed again is held once, and one
     // unsubscription ends it (a SUB counts its own and sends the unsubscription with the last).
     std::set<std::string> subscriptions;
@@ -83,7 +100,7 @@ class PeerLedger {
 
   void accepted(int fd);
   void closed(int fd);
-  bool charge(int fd, Connection& connection, std::size_t bytes);
+  bool charge(int fd, Connection& connection, std::size_t bytes, std::size_t frames);
   void disconnect(int fd, Connection& connection, const std::string& why);
 
   zmq::socket_t monitor_;

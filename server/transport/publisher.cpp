@@ -40,10 +40,10 @@ void Publisher::forward_frames() {
     if (frames.empty()) return;
     std::size_t bytes = 0;
     for (const zmq::message_t& frame : frames) bytes += frame.size();
-    subscribers_.publish(frames.front().to_string_view(), bytes);
+    subscribers_.publish(frames.front().to_string_view(), bytes, frames.size());
     for (std::size_t f = 0; f < frames.size(); ++f) {
       const bool last = f + 1 == frames.size();
-      // An XPUB never blocks: past a subscriber's high-water mark it drops the message.
+      // An XPUB never blocks, and with no high-water mark (server.cpp) it drops nothing.
       stream_.send(frames[f], last ? zmq::send_flags::dontwait
                                    : zmq::send_flags::sndmore | zmq::send_flags::dontwait);
     }

@@ -320,6 +320,31 @@ class UnboundedMemory(LimitsTestCase):
         self.assertLess(growth, 300 * MIB, f"the server grew by {growth / MIB:.0f} MiB")
         self.assert_ping_within(1.0)
 
+    def test_a_subscriber_that_falls_behind_and_catches_up_misses_no_frame(self):
+        # Each round queues 20,000 diagnostics frames (161 bytes in two parts; about 6 MiB with
+        # what ZeroMQ holds for each part) for a subscriber that is not reading: far past ZeroMQ's
+        # default high-water mark (1000 messages) and the kernel's buffers, within
+        # --max-peer-backlog. Then it reads them all.
+        run = self.client.create_run(small_scenes.settle(end_time_s=1.0))
+        subscriber = zmq.Context.instance().socket(zmq.SUB)
+        subscriber.linger = 0
+        self.addCleanup(subscriber.close, 0)
+        subscriber.rcvbuf = 8192
+        subscriber.rcvhwm = 50
+        subscriber.connect(self.server.info.pub_endpoint)
+        subscriber.subscribe(f"run/{run.run_id}/diagnostics".encode())
+        time.sleep(0.2)  # for the subscription to arrive
+        self.client.configure_stream(run.run_id, diagnostics_interval_s=run.dt_s)
+        steps_per_round = 20000
+        seq = []
+        for _ in range(3):
+            self.client.step(run.run_id, steps_per_round)
+            while subscriber.poll(500):
+                seq.append(powderdem.decode_frame(subscriber.recv_multipart()).seq)
+        self.assertEqual(len(seq), 3 * steps_per_round)
+        self.assertEqual(seq, list(range(seq[0], seq[0] + len(seq))), "a gap in seq")
+        self.assertNotIn("disconnected", self.server.log_tail(400))
+
     def test_a_flood_of_subscriptions_is_disconnected(self):
         subscriber = zmq.Context.instance().socket(zmq.SUB)
         subscriber.linger = 0

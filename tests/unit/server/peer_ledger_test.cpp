@@ -21,6 +21,7 @@ struct Watched {
   Watched(zmq::context_t& context, zmq::socket_type type, PeerLimits limits)
       : socket(context, type), log(), logger(LogLevel::kWarn, log) {
     if (type == zmq::socket_type::xpub) socket.set(zmq::sockopt::xpub_verboser, 1);
+    socket.set(zmq::sockopt::sndhwm, 0);  // as server.cpp binds a TCP endpoint
     ledger.emplace(context, socket, "test", limits, logger);
     socket.bind("tcp://127.0.0.1:*");
     endpoint = socket.get(zmq::sockopt::last_endpoint);
@@ -147,6 +148,71 @@ TEST(PeerLedger, ATopicSubscribedAgainIsHeldOnceAndItsLastUnsubscriptionEndsIt) 
   EXPECT_FALSE(stream.logs_within("disconnected", kShort, count)) << stream.log.str();
   subscriber.set(zmq::sockopt::subscribe, "run/d/");
   EXPECT_TRUE(stream.logs_within("more than 2 subscriptions", kLong, count)) << stream.log.str();
+}
+
+TEST(PeerLedger, WhatZeroMqHoldsForEachQueuedFrameCountsAgainstTheBacklog) {
+  zmq::context_t context;
+  Watched stream(context, zmq::socket_type::xpub,
+                 {.max_unfinished_bytes = 8192,
+                  .unfinished_limit_source = "test",
+                  .max_backlog_bytes = 1 << 20});
+  zmq::socket_t subscriber(context, zmq::socket_type::sub);
+  subscriber.set(zmq::sockopt::linger, 0);
+  subscriber.set(zmq::sockopt::rcvbuf, 4096);
+  subscriber.set(zmq::sockopt::rcvhwm, 1);
+  subscriber.connect(stream.endpoint);
+  subscriber.set(zmq::sockopt::subscribe, "t");
+  bool subscribed = false;
+  ASSERT_TRUE(stream.serve_until([&] { return subscribed; }, kLong,
+                                 [&](std::vector<zmq::message_t>& frames) {
+                                   stream.take_subscriptions(frames);
+                                   subscribed = true;
+                                 }));
+  // 20,000 messages of 10 bytes to a subscriber that does not read: 200 kB of bytes, but with
+  // the 80 bytes held beside each (one frame) 1.8 MB, over the limit of 1 MiB.
+  const std::string message = "t123456789";
+  for (int n = 0; n < 20000 && stream.log.str().empty(); ++n) {
+    stream.ledger->publish("t", message.size(), 1);
+    stream.socket.send(zmq::buffer(message), zmq::send_flags::dontwait);
+  }
+  EXPECT_NE(stream.log.str().find("bytes unread, over the limit of 1048576"), std::string::npos)
+      << stream.log.str();
+}
+
+TEST(PeerLedger, ABacklogThePeerHasReadIsForgotten) {
+  zmq::context_t context;
+  Watched stream(context, zmq::socket_type::xpub,
+                 {.max_unfinished_bytes = 8192,
+                  .unfinished_limit_source = "test",
+                  .max_backlog_bytes = 256 << 10});
+  zmq::socket_t subscriber(context, zmq::socket_type::sub);
+  subscriber.set(zmq::sockopt::linger, 0);
+  subscriber.set(zmq::sockopt::rcvtimeo, static_cast<int>(kLong.count()));
+  subscriber.connect(stream.endpoint);
+  subscriber.set(zmq::sockopt::subscribe, "t");
+  bool subscribed = false;
+  ASSERT_TRUE(stream.serve_until([&] { return subscribed; }, kLong,
+                                 [&](std::vector<zmq::message_t>& frames) {
+                                   stream.take_subscriptions(frames);
+                                   subscribed = true;
+                                 }));
+  // 50 rounds of 1,000 messages (90 kB a round with what is held beside them, 4.5 MB in all),
+  // each round read whole before the next: the backlog never nears 256 KiB.
+  const std::string message = "t123456789";
+  int received = 0;
+  for (int round = 0; round < 50 && stream.log.str().empty(); ++round) {
+    for (int n = 0; n < 1000; ++n) {
+      stream.ledger->publish("t", message.size(), 1);
+      stream.socket.send(zmq::buffer(message), zmq::send_flags::dontwait);
+    }
+    for (int n = 0; n < 1000; ++n) {
+      zmq::message_t frame;
+      if (!subscriber.recv(frame)) break;
+      ++received;
+    }
+  }
+  EXPECT_EQ(received, 50000);
+  EXPECT_EQ(stream.log.str(), "");
 }
 
 }  // namespace
