@@ -22,6 +22,7 @@ struct Watched {
       : socket(context, type), log(), logger(LogLevel::kWarn, log) {
     if (type == zmq::socket_type::xpub) socket.set(zmq::sockopt::xpub_verboser, 1);
     socket.set(zmq::sockopt::sndhwm, 0);  // as server.cpp binds a TCP endpoint
+    socket.set(zmq::sockopt::linger, 0);  // what is left queued is not waited for at the end
     ledger.emplace(context, socket, "test", limits, logger);
     socket.bind("tcp://127.0.0.1:*");
     endpoint = socket.get(zmq::sockopt::last_endpoint);
@@ -108,111 +109,111 @@ TEST(PeerLedger, WholeRequestsAreAccountedFor) {
   EXPECT_EQ(router.log.str(), "");
 }
 
+// The publisher's XPUB with its ledger, and a SUB for it: options set, then connect().
+struct StreamAndSubscriber {
+  StreamAndSubscriber(zmq::context_t& context, PeerLimits limits)
+      : stream(context, zmq::socket_type::xpub, std::move(limits)),
+        subscriber(context, zmq::socket_type::sub) {
+    subscriber.set(zmq::sockopt::linger, 0);
+  }
+
+  void connect() { subscriber.connect(stream.endpoint); }
+
+  // Runs the publisher's loop until the log says `text` or `limit` passes.
+  bool logs_within(std::string_view text, std::chrono::milliseconds limit) {
+    return stream.logs_within(text, limit, [this](std::vector<zmq::message_t>& frames) {
+      stream.take_subscriptions(frames);
+    });
+  }
+
+  // Subscribes to `topic` and runs the publisher's loop until the subscription has come.
+  bool subscribe(const std::string& topic) {
+    subscriber.set(zmq::sockopt::subscribe, topic);
+    bool taken = false;
+    return stream.serve_until([&] { return taken; }, kLong,
+                              [&](std::vector<zmq::message_t>& frames) {
+                                stream.take_subscriptions(frames);
+                                taken = true;
+                              });
+  }
+
+  // Charges and publishes `message` under `topic`, a prefix of it, in one frame.
+  void publish(std::string_view topic, const std::string& message) {
+    stream.ledger->publish(topic, message.size(), 1);
+    stream.socket.send(zmq::buffer(message), zmq::send_flags::dontwait);
+  }
+
+  Watched stream;
+  zmq::socket_t subscriber;
+};
+
+constexpr PeerLimits kStreamLimits{.max_unfinished_bytes = 8192,
+                                   .unfinished_limit_source = "test",
+                                   .max_backlog_bytes = 1 << 20,
+                                   .max_subscriptions = 2};
+
 TEST(PeerLedger, SubscriptionsPastTheCapDisconnectAndUnsubscribingFreesRoom) {
   zmq::context_t context;
-  Watched stream(context, zmq::socket_type::xpub,
-                 {.max_unfinished_bytes = 8192,
-                  .unfinished_limit_source = "test",
-                  .max_backlog_bytes = 1 << 20,
-                  .max_subscriptions = 2});
-  zmq::socket_t subscriber(context, zmq::socket_type::sub);
-  subscriber.set(zmq::sockopt::linger, 0);
-  subscriber.connect(stream.endpoint);
-  auto count = [&](std::vector<zmq::message_t>& frames) { stream.take_subscriptions(frames); };
-  subscriber.set(zmq::sockopt::subscribe, "run/a/");
-  subscriber.set(zmq::sockopt::subscribe, "run/b/");
-  subscriber.set(zmq::sockopt::unsubscribe, "run/a/");
-  subscriber.set(zmq::sockopt::subscribe, "run/c/");
-  EXPECT_FALSE(stream.logs_within("disconnected", kShort, count)) << stream.log.str();
-  subscriber.set(zmq::sockopt::subscribe, "run/d/");
-  EXPECT_TRUE(stream.logs_within("more than 2 subscriptions", kLong, count)) << stream.log.str();
+  StreamAndSubscriber pair(context, kStreamLimits);
+  pair.connect();
+  pair.subscriber.set(zmq::sockopt::subscribe, "run/a/");
+  pair.subscriber.set(zmq::sockopt::subscribe, "run/b/");
+  pair.subscriber.set(zmq::sockopt::unsubscribe, "run/a/");
+  pair.subscriber.set(zmq::sockopt::subscribe, "run/c/");
+  EXPECT_FALSE(pair.logs_within("disconnected", kShort)) << pair.stream.log.str();
+  pair.subscriber.set(zmq::sockopt::subscribe, "run/d/");
+  EXPECT_TRUE(pair.logs_within("more than 2 subscriptions", kLong)) << pair.stream.log.str();
 }
 
 TEST(PeerLedger, ATopicSubscribedAgainIsHeldOnceAndItsLastUnsubscriptionEndsIt) {
   zmq::context_t context;
-  Watched stream(context, zmq::socket_type::xpub,
-                 {.max_unfinished_bytes = 8192,
-                  .unfinished_limit_source = "test",
-                  .max_backlog_bytes = 1 << 20,
-                  .max_subscriptions = 2});
-  zmq::socket_t subscriber(context, zmq::socket_type::sub);
-  subscriber.set(zmq::sockopt::linger, 0);
-  subscriber.connect(stream.endpoint);
-  auto count = [&](std::vector<zmq::message_t>& frames) { stream.take_subscriptions(frames); };
+  StreamAndSubscriber pair(context, kStreamLimits);
+  pair.connect();
   // Three subscriptions of one topic reach the XPUB; the SUB counts them, and sends one
   // unsubscription, with the third.
-  for (int n = 0; n < 3; ++n) subscriber.set(zmq::sockopt::subscribe, "run/a/");
-  for (int n = 0; n < 3; ++n) subscriber.set(zmq::sockopt::unsubscribe, "run/a/");
-  subscriber.set(zmq::sockopt::subscribe, "run/b/");
-  subscriber.set(zmq::sockopt::subscribe, "run/c/");
-  EXPECT_FALSE(stream.logs_within("disconnected", kShort, count)) << stream.log.str();
-  subscriber.set(zmq::sockopt::subscribe, "run/d/");
-  EXPECT_TRUE(stream.logs_within("more than 2 subscriptions", kLong, count)) << stream.log.str();
+  for (int n = 0; n < 3; ++n) pair.subscriber.set(zmq::sockopt::subscribe, "run/a/");
+  for (int n = 0; n < 3; ++n) pair.subscriber.set(zmq::sockopt::unsubscribe, "run/a/");
+  pair.subscriber.set(zmq::sockopt::subscribe, "run/b/");
+  pair.subscriber.set(zmq::sockopt::subscribe, "run/c/");
+  EXPECT_FALSE(pair.logs_within("disconnected", kShort)) << pair.stream.log.str();
+  pair.subscriber.set(zmq::sockopt::subscribe, "run/d/");
+  EXPECT_TRUE(pair.logs_within("more than 2 subscriptions", kLong)) << pair.stream.log.str();
 }
 
 TEST(PeerLedger, WhatZeroMqHoldsForEachQueuedFrameCountsAgainstTheBacklog) {
   zmq::context_t context;
-  Watched stream(context, zmq::socket_type::xpub,
-                 {.max_unfinished_bytes = 8192,
-                  .unfinished_limit_source = "test",
-                  .max_backlog_bytes = 1 << 20});
-  zmq::socket_t subscriber(context, zmq::socket_type::sub);
-  subscriber.set(zmq::sockopt::linger, 0);
-  subscriber.set(zmq::sockopt::rcvbuf, 4096);
-  subscriber.set(zmq::sockopt::rcvhwm, 1);
-  subscriber.connect(stream.endpoint);
-  subscriber.set(zmq::sockopt::subscribe, "t");
-  bool subscribed = false;
-  ASSERT_TRUE(stream.serve_until([&] { return subscribed; }, kLong,
-                                 [&](std::vector<zmq::message_t>& frames) {
-                                   stream.take_subscriptions(frames);
-                                   subscribed = true;
-                                 }));
+  StreamAndSubscriber pair(context, kStreamLimits);
+  pair.subscriber.set(zmq::sockopt::rcvbuf, 4096);
+  pair.subscriber.set(zmq::sockopt::rcvhwm, 1);
+  pair.connect();
+  ASSERT_TRUE(pair.subscribe("t"));
   // 20,000 messages of 10 bytes to a subscriber that does not read: 200 kB of bytes, but with
   // the 80 bytes held beside each (one frame) 1.8 MB, over the limit of 1 MiB.
-  const std::string message = "t123456789";
-  for (int n = 0; n < 20000 && stream.log.str().empty(); ++n) {
-    stream.ledger->publish("t", message.size(), 1);
-    stream.socket.send(zmq::buffer(message), zmq::send_flags::dontwait);
-  }
-  EXPECT_NE(stream.log.str().find("bytes unread, over the limit of 1048576"), std::string::npos)
-      << stream.log.str();
+  for (int n = 0; n < 20000 && pair.stream.log.str().empty(); ++n) pair.publish("t", "t123456789");
+  EXPECT_NE(pair.stream.log.str().find("bytes unread, over the limit of 1048576"),
+            std::string::npos)
+      << pair.stream.log.str();
 }
 
 TEST(PeerLedger, ABacklogThePeerHasReadIsForgotten) {
   zmq::context_t context;
-  Watched stream(context, zmq::socket_type::xpub,
-                 {.max_unfinished_bytes = 8192,
-                  .unfinished_limit_source = "test",
-                  .max_backlog_bytes = 256 << 10});
-  zmq::socket_t subscriber(context, zmq::socket_type::sub);
-  subscriber.set(zmq::sockopt::linger, 0);
-  subscriber.set(zmq::sockopt::rcvtimeo, static_cast<int>(kLong.count()));
-  subscriber.connect(stream.endpoint);
-  subscriber.set(zmq::sockopt::subscribe, "t");
-  bool subscribed = false;
-  ASSERT_TRUE(stream.serve_until([&] { return subscribed; }, kLong,
-                                 [&](std::vector<zmq::message_t>& frames) {
-                                   stream.take_subscriptions(frames);
-                                   subscribed = true;
-                                 }));
-  // 50 rounds of 1,000 messages (90 kB a round with what is held beside them, 4.5 MB in all),
-  // each round read whole before the next: the backlog never nears 256 KiB.
-  const std::string message = "t123456789";
+  StreamAndSubscriber pair(context, kStreamLimits);
+  pair.subscriber.set(zmq::sockopt::rcvtimeo, static_cast<int>(kLong.count()));
+  pair.connect();
+  ASSERT_TRUE(pair.subscribe("t"));
+  // 50 rounds of 2,000 messages (180 kB a round with what is held beside them, 9 MB in all),
+  // each round read whole before the next: the backlog never nears 1 MiB.
   int received = 0;
-  for (int round = 0; round < 50 && stream.log.str().empty(); ++round) {
-    for (int n = 0; n < 1000; ++n) {
-      stream.ledger->publish("t", message.size(), 1);
-      stream.socket.send(zmq::buffer(message), zmq::send_flags::dontwait);
-    }
-    for (int n = 0; n < 1000; ++n) {
+  for (int round = 0; round < 50 && pair.stream.log.str().empty(); ++round) {
+    for (int n = 0; n < 2000; ++n) pair.publish("t", "t123456789");
+    for (int n = 0; n < 2000; ++n) {
       zmq::message_t frame;
-      if (!subscriber.recv(frame)) break;
+      if (!pair.subscriber.recv(frame)) break;
       ++received;
     }
   }
-  EXPECT_EQ(received, 50000);
-  EXPECT_EQ(stream.log.str(), "");
+  EXPECT_EQ(received, 100000);
+  EXPECT_EQ(pair.stream.log.str(), "");
 }
 
 }  // namespace
