@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <utility>
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -93,9 +94,23 @@ void ThreadTeam::run(int chunks, ChunkCall call, const void* context) {
   // seq_cst: ordered before the read of sleepers_ (wake_members).
   const std::uint32_t generation = dispatch_.generation.fetch_add(1) + 1;
   wake_members();
-  call(context, 0);
+  std::exception_ptr failure;
+  try {
+    call(context, 0);
+  } catch (...) {
+    failure = std::current_exception();
+  }
   wait_for_members(generation);
   leading_ = false;
+  // Read only after a failure: the members' lines stay theirs on every other call.
+  if (dispatch_.member_failed.load(std::memory_order_relaxed)) {
+    dispatch_.member_failed.store(false, std::memory_order_relaxed);
+    for (const std::unique_ptr<Member>& member : members_) {
+      std::exception_ptr thrown = std::exchange(member->failure, nullptr);
+      if (!failure) failure = std::move(thrown);
+    }
+  }
+  if (failure) std::rethrow_exception(failure);
 }
 
 // A member that found no new generation counted itself in sleepers_ before it looked again under
@@ -135,7 +150,14 @@ void ThreadTeam::serve(int index, std::uint32_t seen, Member& member) {
     }
     seen = dispatch_.generation.load(std::memory_order_acquire);
     if (stopping_) return;
-    if (index < dispatch_.chunks) dispatch_.call(dispatch_.context, index);
+    if (index < dispatch_.chunks) {
+      try {
+        dispatch_.call(dispatch_.context, index);
+      } catch (...) {
+        member.failure = std::current_exception();
+        dispatch_.member_failed.store(true, std::memory_order_relaxed);
+      }
+    }
     // seq_cst: ordered before the read of leader_sleeping_, which the leader set before it
     // looked at the members again under the mutex.
     member.finished.store(seen);

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -31,8 +32,9 @@ class ThreadTeam {
   ThreadTeam& operator=(const ThreadTeam&) = delete;
   ~ThreadTeam();
 
-  // call(context, c) for c in [0, chunks), chunk 0 on the calling thread. The calls must not
-  // throw.
+  // call(context, c) for c in [0, chunks), chunk 0 on the calling thread. Where calls throw,
+  // every chunk still ends before run() rethrows the exception of the first chunk that threw
+  // (an allocation that fails in a member must not end the process, the server's included).
   void run(int chunks, ChunkCall call, const void* context);
 
  private:
@@ -48,9 +50,11 @@ class ThreadTeam {
     int chunks = 0;
     ChunkCall call = nullptr;
     const void* context = nullptr;
+    std::atomic<bool> member_failed{false};  // a member's chunk threw (Member::failure)
   };
   struct alignas(64) Member {
     std::atomic<std::uint32_t> finished;  // the last generation this member finished
+    std::exception_ptr failure;           // what its chunk threw, written before `finished`
     std::thread thread;
   };
 

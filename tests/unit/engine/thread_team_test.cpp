@@ -9,6 +9,8 @@
 #include <chrono>
 #include <cstdint>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -63,6 +65,27 @@ TEST(ThreadTeam, ManyCallsInARowEachSeeTheWorkOfTheOneBefore) {
     for (int chunk = 0; chunk < kChunks; ++chunk) expected[chunk] = (sum + chunk) % 1000003;
   }
   EXPECT_EQ(value, expected);
+}
+
+TEST(ThreadTeam, WhatAChunkThrowsReachesTheCallerOnceEveryChunkHasRun) {
+  // On a member (chunks 2 and 3: the first is rethrown) and on the caller (chunk 0, which wins);
+  // the team then runs the next call as usual.
+  for (const std::vector<int>& throwing : {std::vector<int>{2, 3}, std::vector<int>{0, 1}}) {
+    std::vector<std::atomic<int>> runs(4);
+    try {
+      for_each_chunk(4, [&](int chunk) {
+        ++runs[chunk];
+        if (std::find(throwing.begin(), throwing.end(), chunk) != throwing.end()) {
+          throw std::runtime_error("chunk " + std::to_string(chunk));
+        }
+      });
+      ADD_FAILURE() << "nothing thrown";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), "chunk " + std::to_string(throwing.front()));
+    }
+    for (int chunk = 0; chunk < 4; ++chunk) EXPECT_EQ(runs[chunk], 1) << "chunk " << chunk;
+    EXPECT_EQ(run_chunks(4).runs, std::vector<int>(4, 1));
+  }
 }
 
 TEST(ThreadTeam, MembersAsleepAfterAPauseWakeForTheNextCall) {
