@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -16,9 +17,22 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// Far more bins than a real bed needs (a 1 m bed in columns of 20 um is 5e4), and 32 MiB of
+// them: a domain far longer than its particles would otherwise allocate without bound.
+constexpr double kMaxBins = 1 << 22;
+
 int bin_count(double begin, double end, double width) {
   if (!(end > begin) || !(width > 0.0)) return 0;
-  return static_cast<int>(std::ceil((end - begin) / width - 1e-9));
+  const double count = std::ceil((end - begin) / width - 1e-9);
+  if (!(count <= kMaxBins)) {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "the spreading analyses would lay %.3g bins of %.3g m over [%.6g, %.6g] m, over "
+                  "their limit of %.0f: the domain is too long for its particles",
+                  count, width, begin, end, kMaxBins);
+    throw std::length_error(text);
+  }
+  return static_cast<int>(count);
 }
 
 // Normalises counts into a density with sum(P) * width = 1; all zero when there is nothing.

@@ -707,15 +707,14 @@ class Resolver {
                                 format_number(in.height_m()) + " m");
     }
     b.height_m = positive(in.height_m(), "blade.height_m");
-    b.start_x_m = in.start_x_m();
+    // Inside the domain's x range: the spreading analyses lay columns of a fraction of a
+    // diameter from the blade's front to the bed's end.
+    const Interval domain_x{c.domain.lower_m.x(), c.domain.upper_m.x(), true, true};
+    b.start_x_m = within(in.start_x_m(), "blade.start_x_m", domain_x, " (inside the domain)");
     b.speed_m_per_s = non_negative(in.speed_m_per_s(), "blade.speed_m_per_s");
     b.start_time_s = non_negative(in.start_time_s(), "blade.start_time_s");
-    if (!given_.blade().has_stop_x_m() && !(in.stop_x_m() >= b.start_x_m)) {
-      reject("blade.start_x_m", "must be <= the default stop_x_m, the domain's upper x (" +
-                                    format_number(in.stop_x_m()) + "), got " +
-                                    format_number(b.start_x_m));
-    }
-    b.stop_x_m = at_least(in.stop_x_m(), "blade.stop_x_m", b.start_x_m, "blade.start_x_m");
+    b.stop_x_m = within(at_least(in.stop_x_m(), "blade.stop_x_m", b.start_x_m, "blade.start_x_m"),
+                        "blade.stop_x_m", domain_x, " (inside the domain)");
     c.blade = b;
   }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <stdexcept>
 
 #include "powderdem/analysis/spreading.hpp"
 
@@ -185,6 +186,18 @@ TEST(SurfaceFlow, RigidlyTranslatingHeapGivesItsSpeed) {
   EXPECT_NEAR(flow.heap_length_m, heap.length_m, 6 * kD);
   EXPECT_NEAR(flow.heap_angle_deg, heap.angle_deg, 3.0);
   EXPECT_NEAR(flow.heap_height_m, 20 * kD, kD);
+}
+
+TEST(SurfaceFlow, ABedFarLongerThanItsBodiesIsRefusedBeforeItsColumnsAreLaid) {
+  // 1 km in columns of two diameters: 1.7e7, over the limit of 2^22 (a vector of 133 MB).
+  BodyArrays bodies;
+  SphereArrays spheres;
+  add_body(bodies, spheres, Vector3(1e-3, 0.0, kR), 0);
+  SpreadingGeometry geometry = test_geometry(0.5e-3, 1e-3);
+  geometry.bed_end_x_m = 1e3;
+  EXPECT_THROW(surface_flow(bodies, geometry), std::length_error);
+  geometry.bed_end_x_m = 0.1;  // 1,700 columns
+  EXPECT_NO_THROW(surface_flow(bodies, geometry));
 }
 
 TEST(SurfaceFlow, OnlyTheLayerUnderTheSurfaceCounts) {

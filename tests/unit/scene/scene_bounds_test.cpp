@@ -163,7 +163,11 @@ INSTANTIATE_TEST_SUITE_P(
                   "[0, 1]"},
         // defaults derived from what the user set are reported on it
         BoundCase{{{"blade.gap_m", "2e-3"}}, "blade.gap_m", "domain's top"},
-        BoundCase{{{"blade.start_x_m", "2e-3"}}, "blade.start_x_m", "default stop_x_m"}));
+        BoundCase{{{"blade.start_x_m", "2e-3"}}, "blade.start_x_m", "(inside the domain)"},
+        // the analyses' columns run from the blade's front: a blade far outside allocated them
+        // by the billion
+        BoundCase{{{"blade.start_x_m", "-1e5"}}, "blade.start_x_m", "(inside the domain)"},
+        BoundCase{{{"blade.stop_x_m", "1e5"}}, "blade.stop_x_m", "(inside the domain)"}));
 
 TEST(SceneBounds, TheBaseSceneResolves) {
   EXPECT_EQ(refusal(parse_scene_json(base_scene)).path, "");
