@@ -676,13 +676,20 @@ class Resolver {
         reject(join(path, "name"), "'blade' is the name of the blade");
       if (in.name().find('/') != std::string::npos)
         reject(join(path, "name"), "must not contain '/'");
+      if (std::any_of(in.name().begin(), in.name().end(),
+                      [](unsigned char ch) { return ch < 0x20 || ch == 0x7f; })) {
+        reject(join(path, "name"), "must not contain control characters");
+      }
       names.add(in.name(), i);
       PlaneWall wall;
       wall.name = in.name();
       wall.point_m = to_vector(in.point_m());
       require_inside(wall.point_m, c.domain, join(path, "point_m"));
-      const Vector3 normal = to_vector(in.normal());
-      if (!(normal.norm() > 0.0)) reject(join(path, "normal"), "must not be zero");
+      Vector3 normal = to_vector(in.normal());
+      const double largest = normal.cwiseAbs().maxCoeff();
+      if (!(largest > 0.0)) reject(join(path, "normal"), "must not be zero");
+      // Only a direction: components whose squares overflow are scaled down first.
+      if (!std::isfinite(normal.squaredNorm())) normal /= largest;
       wall.normal = normal.normalized();
       wall.material = materials_.find(in.material(), join(path, "material"));
       wall.temperature_k = temperature(in.temperature_k(), join(path, "temperature_k"));
@@ -849,7 +856,8 @@ class Resolver {
     const v1::Guards& g = scene_.guards();
     c.guards.max_overlap_ratio =
         within(g.max_overlap_ratio(), "guards.max_overlap_ratio", {0.0, 1.0, false, true});
-    c.guards.max_speed_m_per_s = positive(g.max_speed_m_per_s(), "guards.max_speed_m_per_s");
+    c.guards.max_speed_m_per_s = within(g.max_speed_m_per_s(), "guards.max_speed_m_per_s",
+                                        {0.0, limits::kMaxGuardSpeedMPerS, false, true});
     c.guards.check_interval_steps = count_in(
         g.check_interval_steps(), "guards.check_interval_steps", 1, limits::kMaxIntervalSteps);
     // A blade faster than the blow-up speed would trip the speed guard on every body it pushes.
@@ -857,6 +865,35 @@ class Resolver {
       reject("blade.speed_m_per_s", "must be <= guards.max_speed_m_per_s (" +
                                         format_number(c.guards.max_speed_m_per_s) + "), got " +
                                         format_number(c.blade->speed_m_per_s));
+    }
+    check_explicit_speeds(c);
+  }
+
+  // A particle listed faster than the speed guard (or spinning with a surface speed |w| r above
+  // it) would fail the run at its first check.
+  void check_explicit_speeds(const SimulationConfig& c) const {
+    const double limit = c.guards.max_speed_m_per_s;
+    const std::string bound = " (guards.max_speed_m_per_s, " + format_number(limit) + " m/s)";
+    for (int i = 0; i < scene_.insertions_size(); ++i) {
+      if (!scene_.insertions(i).has_explicit_list()) continue;
+      const v1::ExplicitInsertion& list = scene_.insertions(i).explicit_list();
+      for (int k = 0; k < list.particles_size(); ++k) {
+        const v1::ExplicitParticle& p = list.particles(k);
+        const std::string path =
+            join(indexed("insertions", i), join("explicit_list", indexed("particles", k)));
+        const double speed = to_vector(p.velocity_m_per_s()).norm();
+        if (!(speed <= limit)) {
+          reject(join(path, "velocity_m_per_s"), "its magnitude must be <= the speed guard" +
+                                                     bound + ", got " + format_number(speed));
+        }
+        const double surface_speed =
+            to_vector(p.angular_velocity_rad_per_s()).norm() * p.radius_m();
+        if (!(surface_speed <= limit)) {
+          reject(join(path, "angular_velocity_rad_per_s"),
+                 "its magnitude times radius_m must be <= the speed guard" + bound + ", got " +
+                     format_number(surface_speed) + " m/s");
+        }
+      }
     }
   }
 

@@ -167,7 +167,16 @@ INSTANTIATE_TEST_SUITE_P(
         // the analyses' columns run from the blade's front: a blade far outside allocated them
         // by the billion
         BoundCase{{{"blade.start_x_m", "-1e5"}}, "blade.start_x_m", "(inside the domain)"},
-        BoundCase{{{"blade.stop_x_m", "1e5"}}, "blade.stop_x_m", "(inside the domain)"}));
+        BoundCase{{{"blade.stop_x_m", "1e5"}}, "blade.stop_x_m", "(inside the domain)"},
+        // speeds: the guard has a ceiling, and a listed particle starts under it
+        BoundCase{{{"guards.max_speed_m_per_s", "1e308"}}, "guards.max_speed_m_per_s", "10000]"},
+        BoundCase{{{"insertions[2].explicit_list.particles[0].velocity_m_per_s.x", "-11"}},
+                  "insertions[2].explicit_list.particles[0].velocity_m_per_s",
+                  "guards.max_speed_m_per_s, 10 m/s"},
+        BoundCase{
+            {{"insertions[2].explicit_list.particles[0].angular_velocity_rad_per_s.z", "1e308"}},
+            "insertions[2].explicit_list.particles[0].angular_velocity_rad_per_s",
+            "guards.max_speed_m_per_s, 10 m/s"}));
 
 TEST(SceneBounds, TheBaseSceneResolves) {
   EXPECT_EQ(refusal(parse_scene_json(base_scene)).path, "");

@@ -150,6 +150,17 @@ TEST(ResolveScene, TheReposeCalibrationFillsWhatTheSceneLeavesUnset) {
   EXPECT_EQ(given.models.rolling_resistance->friction_coefficient, 0.2);
 }
 
+TEST(ResolveScene, AWallNormalIsADirectionHoweverLargeItsComponents) {
+  // Their squares overflow: the norm would be inf, and the normal zero.
+  v1::Scene scene = parse_scene_json(full_scene);
+  scene.mutable_walls(0)->mutable_normal()->set_x(1e308);
+  scene.mutable_walls(0)->mutable_normal()->set_z(1e308);
+  const SimulationConfig c = resolve_scene(scene).config;
+  ASSERT_EQ(c.planes.size(), 2u);
+  EXPECT_NEAR(c.planes[1].normal.x(), std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(c.planes[1].normal.z(), std::sqrt(0.5), 1e-15);
+}
+
 TEST(ResolveScene, SubstrateWallsAndBladeDefaults) {
   v1::Scene scene = parse_scene_json(full_scene);
   scene.mutable_populations(0)->set_temperature_k(400.0);
@@ -404,6 +415,7 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{{{"walls[0].name", "substrate"}}, "walls[0].name"},
         InvalidCase{{{"walls[0].name", "blade"}}, "walls[0].name"},
         InvalidCase{{{"walls[0].name", "left/side"}}, "walls[0].name"},
+        InvalidCase{{{"walls[0].name", "x\001y"}}, "walls[0].name"},  // an HDF5 name cut short
         InvalidCase{{{"blade.gap_m", "0"}}, "blade.gap_m"},
         InvalidCase{{{"blade.thickness_m", "0"}}, "blade.thickness_m"},
         InvalidCase{{{"blade.speed_m_per_s", "-0.01"}}, "blade.speed_m_per_s"},

@@ -33,6 +33,10 @@ constexpr int kMaxInsertions = 1000;
 // target stops after this many rather than never.
 constexpr std::int64_t kMaxInsertionAttempts = 100'000'000;
 
+// The speed guard (guards.max_speed_m_per_s), which also bounds the blade's speed and the
+// speeds of listed particles: a body at 10 km/s in a powder bed is a blow-up whatever the scene.
+constexpr double kMaxGuardSpeedMPerS = 1e4;
+
 // Cadences counted in steps (the guards, the thermal update, the freeze check).
 constexpr std::int64_t kMaxIntervalSteps = 1'000'000;
 
