@@ -98,6 +98,18 @@ class LimitsTestCase(ServerTestCase):
     def assert_logged(self, text: str, timeout_s: float = 10.0) -> None:
         poll_until(lambda: text in self.server.log_tail(400), timeout_s, what=repr(text))
 
+    def subscriber(self, topic: bytes, *, rcvhwm: int, rcvbuf: int) -> zmq.Socket:
+        """A SUB of the server's stream with small buffers, its subscription arrived."""
+        subscriber = zmq.Context.instance().socket(zmq.SUB)
+        subscriber.linger = 0
+        self.addCleanup(subscriber.close, 0)
+        subscriber.rcvhwm = rcvhwm
+        subscriber.rcvbuf = rcvbuf
+        subscriber.connect(self.server.info.pub_endpoint)
+        subscriber.subscribe(topic)
+        time.sleep(0.2)  # for the subscription to arrive
+        return subscriber
+
     def start_creating(self, run_id: str) -> RawPeer:
         creator = self.raw_peer()
         creator.send(create_request(endless_creation_scene(), run_id, "create").SerializeToString())
@@ -298,14 +310,7 @@ class UnboundedMemory(LimitsTestCase):
 
     def test_a_subscriber_that_never_reads_is_disconnected(self):
         run = self.client.create_run(small_scenes.settle())
-        subscriber = zmq.Context.instance().socket(zmq.SUB)
-        subscriber.linger = 0
-        self.addCleanup(subscriber.close, 0)
-        subscriber.rcvhwm = 1
-        subscriber.rcvbuf = 4096
-        subscriber.connect(self.server.info.pub_endpoint)
-        subscriber.subscribe(b"run/")
-        time.sleep(0.2)  # for the subscription to arrive
+        self.subscriber(b"run/", rcvhwm=1, rcvbuf=4096)
         before = peak_resident_bytes(self.server.process.pid)
         # A temperature frame of about 8 MiB at every step.
         self.client.configure_stream(
@@ -326,14 +331,9 @@ class UnboundedMemory(LimitsTestCase):
         # default high-water mark (1000 messages) and the kernel's buffers, within
         # --max-peer-backlog. Then it reads them all.
         run = self.client.create_run(small_scenes.settle(end_time_s=1.0))
-        subscriber = zmq.Context.instance().socket(zmq.SUB)
-        subscriber.linger = 0
-        self.addCleanup(subscriber.close, 0)
-        subscriber.rcvbuf = 8192
-        subscriber.rcvhwm = 50
-        subscriber.connect(self.server.info.pub_endpoint)
-        subscriber.subscribe(f"run/{run.run_id}/diagnostics".encode())
-        time.sleep(0.2)  # for the subscription to arrive
+        subscriber = self.subscriber(
+            f"run/{run.run_id}/diagnostics".encode(), rcvhwm=50, rcvbuf=8192
+        )
         self.client.configure_stream(run.run_id, diagnostics_interval_s=run.dt_s)
         steps_per_round = 20000
         seq = []

@@ -152,6 +152,13 @@ constexpr PeerLimits kStreamLimits{.max_unfinished_bytes = 8192,
                                    .max_backlog_bytes = 1 << 20,
                                    .max_subscriptions = 2};
 
+// With two topics held (the cap of kStreamLimits), the connection stays; a third cuts it off.
+void expect_two_held_and_a_third_cut_off(StreamAndSubscriber& pair) {
+  EXPECT_FALSE(pair.logs_within("disconnected", kShort)) << pair.stream.log.str();
+  pair.subscriber.set(zmq::sockopt::subscribe, "run/d/");
+  EXPECT_TRUE(pair.logs_within("more than 2 subscriptions", kLong)) << pair.stream.log.str();
+}
+
 TEST(PeerLedger, SubscriptionsPastTheCapDisconnectAndUnsubscribingFreesRoom) {
   zmq::context_t context;
   StreamAndSubscriber pair(context, kStreamLimits);
@@ -160,9 +167,7 @@ TEST(PeerLedger, SubscriptionsPastTheCapDisconnectAndUnsubscribingFreesRoom) {
   pair.subscriber.set(zmq::sockopt::subscribe, "run/b/");
   pair.subscriber.set(zmq::sockopt::unsubscribe, "run/a/");
   pair.subscriber.set(zmq::sockopt::subscribe, "run/c/");
-  EXPECT_FALSE(pair.logs_within("disconnected", kShort)) << pair.stream.log.str();
-  pair.subscriber.set(zmq::sockopt::subscribe, "run/d/");
-  EXPECT_TRUE(pair.logs_within("more than 2 subscriptions", kLong)) << pair.stream.log.str();
+  expect_two_held_and_a_third_cut_off(pair);
 }
 
 TEST(PeerLedger, ATopicSubscribedAgainIsHeldOnceAndItsLastUnsubscriptionEndsIt) {
@@ -175,9 +180,7 @@ TEST(PeerLedger, ATopicSubscribedAgainIsHeldOnceAndItsLastUnsubscriptionEndsIt) 
   for (int n = 0; n < 3; ++n) pair.subscriber.set(zmq::sockopt::unsubscribe, "run/a/");
   pair.subscriber.set(zmq::sockopt::subscribe, "run/b/");
   pair.subscriber.set(zmq::sockopt::subscribe, "run/c/");
-  EXPECT_FALSE(pair.logs_within("disconnected", kShort)) << pair.stream.log.str();
-  pair.subscriber.set(zmq::sockopt::subscribe, "run/d/");
-  EXPECT_TRUE(pair.logs_within("more than 2 subscriptions", kLong)) << pair.stream.log.str();
+  expect_two_held_and_a_third_cut_off(pair);
 }
 
 TEST(PeerLedger, WhatZeroMqHoldsForEachQueuedFrameCountsAgainstTheBacklog) {
