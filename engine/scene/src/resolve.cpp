@@ -56,6 +56,9 @@ struct Interval {
   bool high_closed;
 };
 
+constexpr Interval kImpactSpeeds{limits::kMinImpactSpeedMPerS, limits::kMaxGuardSpeedMPerS, true,
+                                 true};
+
 double within(double value, const std::string& path, const Interval& range,
               const std::string& note = "") {
   const bool above = range.low_closed ? value >= range.low : value > range.low;
@@ -228,7 +231,8 @@ void solve_dissipation(const v1::RestitutionTarget& target, const std::string& p
       target.coefficient(), join(path, "coefficient"), {minimum_restitution(), 1.0, true, false},
       " (below, the dissipative Hertz law needs a scaled dissipation beyond " +
           format_number(kMaxScaledDissipation) + ": give normal_dissipation_s instead)");
-  const double speed = positive(target.impact_speed_m_per_s(), join(path, "impact_speed_m_per_s"));
+  const double speed =
+      within(target.impact_speed_m_per_s(), join(path, "impact_speed_m_per_s"), kImpactSpeeds);
   const double d = diameter(target.reference_diameter_m(), join(path, "reference_diameter_m"));
   m.normal_dissipation_s = dissipation_for_restitution(e, equal_spheres(m, d), speed);
 }
@@ -850,8 +854,8 @@ class Resolver {
     const v1::TimeStep& t = scene_.time_step();
     c.time_step.fixed_dt_s = non_negative(t.fixed_dt_s(), "time_step.fixed_dt_s");
     c.time_step.fraction = within(t.fraction(), "time_step.fraction", {0.0, 1.0, false, true});
-    c.time_step.max_expected_speed_m_per_s =
-        positive(t.max_expected_speed_m_per_s(), "time_step.max_expected_speed_m_per_s");
+    c.time_step.max_expected_speed_m_per_s = within(
+        t.max_expected_speed_m_per_s(), "time_step.max_expected_speed_m_per_s", kImpactSpeeds);
     c.end_time_s = positive(scene_.end_time_s(), "end_time_s");
     const v1::Guards& g = scene_.guards();
     c.guards.max_overlap_ratio =

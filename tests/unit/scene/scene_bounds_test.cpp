@@ -170,6 +170,10 @@ INSTANTIATE_TEST_SUITE_P(
         BoundCase{{{"blade.stop_x_m", "1e5"}}, "blade.stop_x_m", "(inside the domain)"},
         // speeds: the guard has a ceiling, and a listed particle starts under it
         BoundCase{{{"guards.max_speed_m_per_s", "1e308"}}, "guards.max_speed_m_per_s", "10000]"},
+        // a Hertz contact time from a speed near zero would pass any time step
+        BoundCase{{{"time_step.max_expected_speed_m_per_s", "1e-308"}},
+                  "time_step.max_expected_speed_m_per_s",
+                  "[1e-04, 10000]"},
         BoundCase{{{"insertions[2].explicit_list.particles[0].velocity_m_per_s.x", "-11"}},
                   "insertions[2].explicit_list.particles[0].velocity_m_per_s",
                   "guards.max_speed_m_per_s, 10 m/s"},

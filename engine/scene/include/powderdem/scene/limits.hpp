@@ -37,6 +37,11 @@ constexpr std::int64_t kMaxInsertionAttempts = 100'000'000;
 // speeds of listed particles: a body at 10 km/s in a powder bed is a blow-up whatever the scene.
 constexpr double kMaxGuardSpeedMPerS = 1e4;
 
+// The impact speeds that set a Hertz contact time (the time step's estimate, a restitution
+// target's dissipation): the contact time grows as v^(-1/5), so a speed near zero (1e-308 gives
+// 1e61 times the time at 1 m/s) would pass any time step as stable.
+constexpr double kMinImpactSpeedMPerS = 1e-4;
+
 // Cadences counted in steps (the guards, the thermal update, the freeze check).
 constexpr std::int64_t kMaxIntervalSteps = 1'000'000;
 
