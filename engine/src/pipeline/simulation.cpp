@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "integrate/velocity_verlet.hpp"
 #include "pipeline/simulation_impl.hpp"
@@ -10,6 +12,14 @@
 #include "powderdem/parallel.hpp"
 
 namespace powderdem {
+namespace {
+
+// JKR contacts hold on out to the break separation, which the pair search adds to its skin: past
+// this many largest diameters (the bound the scene puts on the skin) every sphere would list
+// nearly every other, and the lists grow as the square of the bed.
+constexpr double kMaxAdhesionReachDiameters = 10.0;
+
+}  // namespace
 
 // ------------------------------------------------------------------ set-up
 
@@ -34,9 +44,18 @@ void Simulation::Impl::derive_parameters() {
         const double softest =
             p.youngs_modulus_pa *
             (config.models.thermal_softening ? settings.modulus_floor_fraction : 1.0);
-        adhesion_reach_m = std::max(
-            adhesion_reach_m, contact::jkr_break_separation(0.5 * largest_diameter,
-                                                            p.surface_energy_j_per_m2, softest));
+        const double reach_m = contact::jkr_break_separation(0.5 * largest_diameter,
+                                                             p.surface_energy_j_per_m2, softest);
+        if (!(reach_m <= kMaxAdhesionReachDiameters * largest_diameter)) {
+          char text[256];
+          std::snprintf(text, sizeof text,
+                        "JKR contacts of materials %d and %d would hold on out to %.3g m, over "
+                        "%.0f x the largest diameter (%.3g m): lower the surface energy, or raise "
+                        "models.modulus_floor_fraction",
+                        a, b, reach_m, kMaxAdhesionReachDiameters, largest_diameter);
+          throw ConfigError("materials[" + std::to_string(a) + "].surface_energy_j_per_m2", text);
+        }
+        adhesion_reach_m = std::max(adhesion_reach_m, reach_m);
       }
     }
   }

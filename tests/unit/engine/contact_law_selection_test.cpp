@@ -2,8 +2,10 @@
 
 #include <array>
 #include <optional>
+#include <string>
 
 #include "contact/contact_law.hpp"
+#include "powderdem/errors.hpp"
 #include "powderdem/simulation.hpp"
 #include "powderdem_test/assertions.hpp"
 #include "powderdem_test/scene_builder.hpp"
@@ -60,6 +62,25 @@ TEST(ContactLawSelection, FrictionLimitAndRollingResistanceGetTheirOwnInstantiat
   EXPECT_EQ(flags(mindlin, jkr, FrictionLimit::kNetLoad, rolling), (F{false, true}));
   EXPECT_EQ(flags(mindlin, jkr, corrected, RollingResistance{0.0, 0.3, 0.0}), (F{true, false}));
   EXPECT_EQ(flags(mindlin, jkr, corrected, RollingResistance{0.0, 0.3, 0.1}), (F{true, true}));
+}
+
+// A surface energy so high that JKR contacts would hold on from afar: the pair search would list
+// nearly every sphere with every other, so the scene is refused on the material's field.
+TEST(ContactLawSelection, AnAdhesionReachBeyondTenDiametersIsRefused) {
+  test::SceneBuilder scene;
+  scene.models(TangentialModel::kNone, AdhesionModel::kJkr, false);
+  scene.sphere(Vector3::Zero(), Vector3::Zero());
+  SimulationConfig config = scene.build();
+  EXPECT_NO_THROW(Simulation{config});
+  config.materials[0].surface_energy_j_per_m2 = 1e4;
+  try {
+    Simulation simulation(config);
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field_path(), "materials[0].surface_energy_j_per_m2");
+    EXPECT_NE(std::string(e.what()).find("10 x the largest diameter"), std::string::npos)
+        << e.what();
+  }
 }
 
 // Two spheres of a material with gamma > 0, touching with an overlap of 1e-12 m: JKR pulls them
