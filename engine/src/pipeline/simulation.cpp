@@ -19,6 +19,42 @@ namespace {
 // nearly every other, and the lists grow as the square of the bed.
 constexpr double kMaxAdhesionReachDiameters = 10.0;
 
+double largest_diameter_m(const SimulationConfig& config) {
+  double largest = 0.0;
+  for (const Population& p : config.populations) largest = std::max(largest, p.diameter_max_m);
+  return largest;
+}
+
+// How far out a JKR contact still holds (0 with JKR off): xi_t grows as E* falls and R* grows,
+// so it is bounded with the floored modulus and a wall contact of the largest sphere. A ConfigError
+// on the material's surface energy past kMaxAdhesionReachDiameters.
+double adhesion_reach_m_of(const SimulationConfig& config,
+                           const contact::MaterialPairTable& pairs) {
+  if (config.models.adhesion != AdhesionModel::kJkr) return 0.0;
+  const double largest_diameter = largest_diameter_m(config);
+  const double floor = config.models.thermal_softening ? config.models.modulus_floor_fraction : 1.0;
+  double reach_m = 0.0;
+  for (int a = 0; a < pairs.material_count(); ++a) {
+    for (int b = 0; b < pairs.material_count(); ++b) {
+      const auto& p = pairs(a, b);
+      if (p.surface_energy_j_per_m2 <= 0.0) continue;
+      const double pair_reach_m = contact::jkr_break_separation(
+          0.5 * largest_diameter, p.surface_energy_j_per_m2, floor * p.youngs_modulus_pa);
+      if (!(pair_reach_m <= kMaxAdhesionReachDiameters * largest_diameter)) {
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "JKR contacts of materials %d and %d would hold on out to %.3g m, over "
+                      "%.0f x the largest diameter (%.3g m): lower the surface energy, or raise "
+                      "models.modulus_floor_fraction",
+                      a, b, pair_reach_m, kMaxAdhesionReachDiameters, largest_diameter);
+        throw ConfigError("materials[" + std::to_string(a) + "].surface_energy_j_per_m2", text);
+      }
+      reach_m = std::max(reach_m, pair_reach_m);
+    }
+  }
+  return reach_m;
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------ set-up
@@ -30,35 +66,8 @@ void Simulation::Impl::derive_parameters() {
   dt_s = time_step.dt_s;
   settings.modulus_floor_fraction = config.models.modulus_floor_fraction;
   settings.rolling = config.models.rolling_resistance.value_or(RollingResistance{});
-  double largest_diameter = 0.0;
-  for (const Population& p : config.populations)
-    largest_diameter = std::max(largest_diameter, p.diameter_max_m);
-  skin_m = config.skin_m > 0.0 ? config.skin_m : 0.1 * largest_diameter;
-  adhesion_reach_m = 0.0;
-  if (config.models.adhesion == AdhesionModel::kJkr) {
-    // xi_t grows as E* falls and R* grows: bound it with the floored modulus and a wall contact.
-    for (int a = 0; a < pair_table.material_count(); ++a) {
-      for (int b = 0; b < pair_table.material_count(); ++b) {
-        const auto& p = pair_table(a, b);
-        if (p.surface_energy_j_per_m2 <= 0.0) continue;
-        const double softest =
-            p.youngs_modulus_pa *
-            (config.models.thermal_softening ? settings.modulus_floor_fraction : 1.0);
-        const double reach_m = contact::jkr_break_separation(0.5 * largest_diameter,
-                                                             p.surface_energy_j_per_m2, softest);
-        if (!(reach_m <= kMaxAdhesionReachDiameters * largest_diameter)) {
-          char text[256];
-          std::snprintf(text, sizeof text,
-                        "JKR contacts of materials %d and %d would hold on out to %.3g m, over "
-                        "%.0f x the largest diameter (%.3g m): lower the surface energy, or raise "
-                        "models.modulus_floor_fraction",
-                        a, b, reach_m, kMaxAdhesionReachDiameters, largest_diameter);
-          throw ConfigError("materials[" + std::to_string(a) + "].surface_energy_j_per_m2", text);
-        }
-        adhesion_reach_m = std::max(adhesion_reach_m, reach_m);
-      }
-    }
-  }
+  skin_m = config.skin_m > 0.0 ? config.skin_m : 0.1 * largest_diameter_m(config);
+  adhesion_reach_m = adhesion_reach_m_of(config, pair_table);
   select_contact_law();
 
   const double substrate_z = substrate_z_m(config);
@@ -301,6 +310,8 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
              : std::array<double, 3>{};
   };
   const bool blade_reshaped = blade_shape(updated.blade) != blade_shape(current.blade);
+  // Refused before anything changes, so that a refused change leaves the run as it was.
+  adhesion_reach_m_of(updated, contact::MaterialPairTable(updated.materials));
   // A change may end the conditions mechanics froze under: they resume, and may freeze again.
   impl_->thaw();
   // Rolling springs are kept only while rolling resistance is on: switched on, it starts afresh.

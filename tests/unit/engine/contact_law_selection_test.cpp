@@ -71,16 +71,23 @@ TEST(ContactLawSelection, AnAdhesionReachBeyondTenDiametersIsRefused) {
   scene.models(TangentialModel::kNone, AdhesionModel::kJkr, false);
   scene.sphere(Vector3::Zero(), Vector3::Zero());
   SimulationConfig config = scene.build();
-  EXPECT_NO_THROW(Simulation{config});
+  Simulation running(config);
+  const double accepted = config.materials[0].surface_energy_j_per_m2;
   config.materials[0].surface_energy_j_per_m2 = 1e4;
-  try {
-    Simulation simulation(config);
-    ADD_FAILURE() << "accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.field_path(), "materials[0].surface_energy_j_per_m2");
-    EXPECT_NE(std::string(e.what()).find("10 x the largest diameter"), std::string::npos)
-        << e.what();
-  }
+  auto expect_refused = [](auto&& build) {
+    try {
+      build();
+      ADD_FAILURE() << "accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.field_path(), "materials[0].surface_energy_j_per_m2");
+      EXPECT_NE(std::string(e.what()).find("10 x the largest diameter"), std::string::npos)
+          << e.what();
+    }
+  };
+  expect_refused([&] { Simulation{config}; });
+  // Mid-run, before anything changes: the run goes on as it was.
+  expect_refused([&] { running.update_parameters(config); });
+  EXPECT_EQ(running.config().materials[0].surface_energy_j_per_m2, accepted);
 }
 
 // Two spheres of a material with gamma > 0, touching with an overlap of 1e-12 m: JKR pulls them
