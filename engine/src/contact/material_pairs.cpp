@@ -1,8 +1,13 @@
 #include "contact/material_pairs.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
+#include "contact/jkr_adhesion_kernel.hpp"
 #include "contact/modulus_kernel.hpp"
+#include "powderdem/errors.hpp"
 
 namespace powderdem::contact {
 
@@ -27,6 +32,40 @@ MaterialPairTable::MaterialPairTable(const std::vector<Material>& materials)
       p.density_b_kg_per_m3 = j.density_kg_per_m3;
     }
   }
+}
+
+double adhesion_reach_m(const SimulationConfig& config) {
+  if (config.models.adhesion != AdhesionModel::kJkr) return 0.0;
+  double largest_diameter = 0.0;
+  for (const Population& p : config.populations)
+    largest_diameter = std::max(largest_diameter, p.diameter_max_m);
+  const double floor = config.models.thermal_softening ? config.models.modulus_floor_fraction : 1.0;
+  const std::vector<Material>& materials = config.materials;
+  double reach_m = 0.0;
+  for (std::size_t a = 0; a < materials.size(); ++a) {
+    for (std::size_t b = a; b < materials.size(); ++b) {
+      const Material& i = materials[a];
+      const Material& j = materials[b];
+      const double surface_energy =
+          std::sqrt(i.surface_energy_j_per_m2 * j.surface_energy_j_per_m2);
+      if (surface_energy <= 0.0) continue;
+      const double modulus = effective_youngs_modulus(i.youngs_modulus_pa, i.poisson_ratio,
+                                                      j.youngs_modulus_pa, j.poisson_ratio);
+      const double pair_reach_m =
+          jkr_break_separation(0.5 * largest_diameter, surface_energy, floor * modulus);
+      if (!(pair_reach_m <= kMaxAdhesionReachDiameters * largest_diameter)) {
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "JKR contacts of materials %zu and %zu would hold on out to %.3g m, over "
+                      "%.0f x the largest diameter (%.3g m): lower the surface energy, or raise "
+                      "models.modulus_floor_fraction",
+                      a, b, pair_reach_m, kMaxAdhesionReachDiameters, largest_diameter);
+        throw ConfigError("materials[" + std::to_string(a) + "].surface_energy_j_per_m2", text);
+      }
+      reach_m = std::max(reach_m, pair_reach_m);
+    }
+  }
+  return reach_m;
 }
 
 }  // namespace powderdem::contact

@@ -35,4 +35,12 @@ class MaterialPairTable {
   std::vector<PairParameters> table_;
 };
 
+// How far beyond touching a JKR contact still holds (0 with JKR off). xi_t grows as E* falls
+// and R* grows, so it is bounded with the floored modulus and a wall contact of the largest
+// sphere, over every pair of materials. Past kMaxAdhesionReachDiameters largest diameters it is
+// a ConfigError on the material's surface energy: the pair search adds the reach to its skin,
+// and every sphere would list nearly every other, the lists growing as the square of the bed.
+constexpr double kMaxAdhesionReachDiameters = 10.0;
+double adhesion_reach_m(const SimulationConfig& config);
+
 }  // namespace powderdem::contact

@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
-#include "contact/jkr_adhesion_kernel.hpp"
+#include "contact/material_pairs.hpp"
 #include "core/grid_dims.hpp"
 #include "insertion/insertion.hpp"
 #include "neighbor/cell_list.hpp"
@@ -34,30 +33,13 @@ Vector3 domain_length(const SimulationConfig& config) {
   return config.domain.upper_m - config.domain.lower_m;
 }
 
-// The JKR contacts' reach beyond touching, bounded above as the engine bounds it (the largest
-// surface energy, the softest floored modulus, the largest radius).
-double adhesion_reach_m(const SimulationConfig& config, double largest_diameter_m) {
-  if (config.models.adhesion != AdhesionModel::kJkr) return 0.0;
-  double surface_energy = 0.0;
-  double softest_pa = std::numeric_limits<double>::infinity();
-  for (const Material& m : config.materials) {
-    surface_energy = std::max(surface_energy, m.surface_energy_j_per_m2);
-    softest_pa = std::min(softest_pa,
-                          m.youngs_modulus_pa / (2.0 * (1.0 - m.poisson_ratio * m.poisson_ratio)));
-  }
-  if (surface_energy <= 0.0) return 0.0;
-  if (config.models.thermal_softening) softest_pa *= config.models.modulus_floor_fraction;
-  return contact::jkr_break_separation(0.5 * largest_diameter_m, surface_energy, softest_pa);
-}
-
 // A dense bed lists about 8 pairs per sphere with the default skin of a tenth of a diameter; the
 // listed shell grows with the cube of (diameter + skin + adhesive reach).
 double pairs_per_sphere(const SimulationConfig& config, double largest_diameter_m) {
   constexpr double kDensePairs = 8.0;
   const double skin_m = config.skin_m > 0.0 ? config.skin_m : 0.1 * largest_diameter_m;
-  const double shell =
-      (largest_diameter_m + skin_m + adhesion_reach_m(config, largest_diameter_m)) /
-      (1.1 * largest_diameter_m);
+  const double shell = (largest_diameter_m + skin_m + contact::adhesion_reach_m(config)) /
+                       (1.1 * largest_diameter_m);
   return kDensePairs * std::max(1.0, shell * shell * shell);
 }
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "integrate/velocity_verlet.hpp"
@@ -14,45 +13,10 @@
 namespace powderdem {
 namespace {
 
-// JKR contacts hold on out to the break separation, which the pair search adds to its skin: past
-// this many largest diameters (the bound the scene puts on the skin) every sphere would list
-// nearly every other, and the lists grow as the square of the bed.
-constexpr double kMaxAdhesionReachDiameters = 10.0;
-
 double largest_diameter_m(const SimulationConfig& config) {
   double largest = 0.0;
   for (const Population& p : config.populations) largest = std::max(largest, p.diameter_max_m);
   return largest;
-}
-
-// How far out a JKR contact still holds (0 with JKR off): xi_t grows as E* falls and R* grows,
-// so it is bounded with the floored modulus and a wall contact of the largest sphere. A ConfigError
-// on the material's surface energy past kMaxAdhesionReachDiameters.
-double adhesion_reach_m_of(const SimulationConfig& config,
-                           const contact::MaterialPairTable& pairs) {
-  if (config.models.adhesion != AdhesionModel::kJkr) return 0.0;
-  const double largest_diameter = largest_diameter_m(config);
-  const double floor = config.models.thermal_softening ? config.models.modulus_floor_fraction : 1.0;
-  double reach_m = 0.0;
-  for (int a = 0; a < pairs.material_count(); ++a) {
-    for (int b = 0; b < pairs.material_count(); ++b) {
-      const auto& p = pairs(a, b);
-      if (p.surface_energy_j_per_m2 <= 0.0) continue;
-      const double pair_reach_m = contact::jkr_break_separation(
-          0.5 * largest_diameter, p.surface_energy_j_per_m2, floor * p.youngs_modulus_pa);
-      if (!(pair_reach_m <= kMaxAdhesionReachDiameters * largest_diameter)) {
-        char text[256];
-        std::snprintf(text, sizeof text,
-                      "JKR contacts of materials %d and %d would hold on out to %.3g m, over "
-                      "%.0f x the largest diameter (%.3g m): lower the surface energy, or raise "
-                      "models.modulus_floor_fraction",
-                      a, b, pair_reach_m, kMaxAdhesionReachDiameters, largest_diameter);
-        throw ConfigError("materials[" + std::to_string(a) + "].surface_energy_j_per_m2", text);
-      }
-      reach_m = std::max(reach_m, pair_reach_m);
-    }
-  }
-  return reach_m;
 }
 
 }  // namespace
@@ -67,7 +31,7 @@ void Simulation::Impl::derive_parameters() {
   settings.modulus_floor_fraction = config.models.modulus_floor_fraction;
   settings.rolling = config.models.rolling_resistance.value_or(RollingResistance{});
   skin_m = config.skin_m > 0.0 ? config.skin_m : 0.1 * largest_diameter_m(config);
-  adhesion_reach_m = adhesion_reach_m_of(config, pair_table);
+  adhesion_reach_m = contact::adhesion_reach_m(config);
   select_contact_law();
 
   const double substrate_z = substrate_z_m(config);
@@ -311,7 +275,7 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
   };
   const bool blade_reshaped = blade_shape(updated.blade) != blade_shape(current.blade);
   // Refused before anything changes, so that a refused change leaves the run as it was.
-  adhesion_reach_m_of(updated, contact::MaterialPairTable(updated.materials));
+  contact::adhesion_reach_m(updated);
   // A change may end the conditions mechanics froze under: they resume, and may freeze again.
   impl_->thaw();
   // Rolling springs are kept only while rolling resistance is on: switched on, it starts afresh.
