@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "powderdem/errors.hpp"
@@ -63,11 +64,15 @@ ClumpShape from_proto(const v1::ClumpShape& in, const std::string& path) {
     const double radius = positive_finite(in.spheres(u).radius(), join(sphere_path, "radius"));
     const Vector3 offset = from_proto(in.spheres(u).offset());
     // At an equivalent diameter of 1 no sphere can be larger than about the body, nor far from
-    // its centre of mass.
-    if (radius > 1.0)
-      throw ConfigError(join(sphere_path, "radius"),
-                        "must be at most 1 (lengths are in units of "
-                        "the equivalent diameter)");
+    // its centre of mass; nor smaller than a thousandth of it, which would set the time step
+    // (the generator's smallest sphere is one voxel, at most 256 to a side: 0.004).
+    if (!(radius >= kMinShapeSphereRadius && radius <= 1.0)) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "must be in [%g, 1] (lengths are in units of the equivalent diameter), got %g",
+                    kMinShapeSphereRadius, radius);
+      throw ConfigError(join(sphere_path, "radius"), text);
+    }
     if (!offset.allFinite() || offset.norm() > 2.0)
       throw ConfigError(join(sphere_path, "offset"),
                         "must be finite and within 2 equivalent diameters of the centre of mass");

@@ -62,6 +62,9 @@ TEST(ShapeFiles, EveryValueIsCheckedWithItsPath) {
   bad.mutable_spheres(1)->set_radius(-0.1);
   EXPECT_EQ(path_of(bad), "s.spheres[1].radius");
   bad = good;
+  bad.mutable_spheres(1)->set_radius(1e-308);  // it set a time step of 0
+  EXPECT_EQ(path_of(bad), "s.spheres[1].radius");
+  bad = good;
   bad.mutable_spheres(0)->mutable_offset()->set_x(5.0);
   EXPECT_EQ(path_of(bad), "s.spheres[0].offset");
   bad = good;

@@ -14,6 +14,7 @@
 namespace powderdem::scene {
 
 inline constexpr int kMaxSpheresPerShape = 1000;
+inline constexpr double kMinShapeSphereRadius = 1e-3;  // in equivalent diameters
 inline constexpr int kMaxShapesPerLibrary = 1000;
 
 // The engine's shape with its mass properties; target and fidelity are left for the caller.
