@@ -764,8 +764,9 @@ class Resolver {
       const std::string share_path = join(path, indexed("shares", s));
       const int population =
           populations_.find(in.shares(s).population(), join(share_path, "population"));
-      const double fraction =
-          positive(in.shares(s).volume_fraction(), join(share_path, "volume_fraction"));
+      // Weights, normalised below: bounded so that their sum stays finite.
+      const double fraction = within(in.shares(s).volume_fraction(),
+                                     join(share_path, "volume_fraction"), {0.0, 1e6, false, true});
       r.shares.push_back({population, fraction});
       total += fraction;
       largest_m = std::max(largest_m, c.populations[population].bounding_diameter_max_m());

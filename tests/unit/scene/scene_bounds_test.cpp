@@ -170,6 +170,10 @@ INSTANTIATE_TEST_SUITE_P(
         BoundCase{{{"blade.stop_x_m", "1e5"}}, "blade.stop_x_m", "(inside the domain)"},
         // speeds: the guard has a ceiling, and a listed particle starts under it
         BoundCase{{{"guards.max_speed_m_per_s", "1e308"}}, "guards.max_speed_m_per_s", "10000]"},
+        // two weights of 1e308 summed to inf, and normalised to 0
+        BoundCase{{{"insertions[0].random_box.shares", R"([{"volume_fraction": 1e308}])"}},
+                  "insertions[0].random_box.shares[0].volume_fraction",
+                  "(0, 1e+06]"},
         // a Hertz contact time from a speed near zero would pass any time step
         BoundCase{{{"time_step.max_expected_speed_m_per_s", "1e-308"}},
                   "time_step.max_expected_speed_m_per_s",
