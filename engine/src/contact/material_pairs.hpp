@@ -20,6 +20,9 @@ struct PairParameters {
   double density_b_kg_per_m3 = 0.0;      // of the second
 };
 
+// The pair of materials i and j (i the first, a wall's against a wall): the table's entries.
+PairParameters pair_parameters(const Material& i, const Material& j);
+
 class MaterialPairTable {
  public:
   MaterialPairTable() = default;
@@ -37,10 +40,11 @@ class MaterialPairTable {
 
 // How far beyond touching a JKR contact still holds (0 with JKR off). xi_t grows as E* falls
 // and R* grows, so it is bounded with the floored modulus and a wall contact of the largest
-// sphere, over every pair of materials. Past kMaxAdhesionReachDiameters largest diameters it is
-// a ConfigError on the material's surface energy: the pair search adds the reach to its skin,
-// and every sphere would list nearly every other, the lists growing as the square of the bed.
+// sphere (of diameter `largest_diameter_m`), over every pair of materials. Past
+// kMaxAdhesionReachDiameters largest diameters it is a ConfigError on the material's surface
+// energy: the pair search adds the reach to its skin, and every sphere would list nearly every
+// other, the lists growing as the square of the bed.
 constexpr double kMaxAdhesionReachDiameters = 10.0;
-double adhesion_reach_m(const SimulationConfig& config);
+double adhesion_reach_m(const SimulationConfig& config, double largest_diameter_m);
 
 }  // namespace powderdem::contact

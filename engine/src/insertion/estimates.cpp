@@ -38,8 +38,9 @@ Vector3 domain_length(const SimulationConfig& config) {
 double pairs_per_sphere(const SimulationConfig& config, double largest_diameter_m) {
   constexpr double kDensePairs = 8.0;
   const double skin_m = config.skin_m > 0.0 ? config.skin_m : 0.1 * largest_diameter_m;
-  const double shell = (largest_diameter_m + skin_m + contact::adhesion_reach_m(config)) /
-                       (1.1 * largest_diameter_m);
+  const double shell =
+      (largest_diameter_m + skin_m + contact::adhesion_reach_m(config, largest_diameter_m)) /
+      (1.1 * largest_diameter_m);
   return kDensePairs * std::max(1.0, shell * shell * shell);
 }
 

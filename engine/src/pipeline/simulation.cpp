@@ -30,8 +30,9 @@ void Simulation::Impl::derive_parameters() {
   dt_s = time_step.dt_s;
   settings.modulus_floor_fraction = config.models.modulus_floor_fraction;
   settings.rolling = config.models.rolling_resistance.value_or(RollingResistance{});
-  skin_m = config.skin_m > 0.0 ? config.skin_m : 0.1 * largest_diameter_m(config);
-  adhesion_reach_m = contact::adhesion_reach_m(config);
+  const double largest_diameter = largest_diameter_m(config);
+  skin_m = config.skin_m > 0.0 ? config.skin_m : 0.1 * largest_diameter;
+  adhesion_reach_m = contact::adhesion_reach_m(config, largest_diameter);
   select_contact_law();
 
   const double substrate_z = substrate_z_m(config);
@@ -275,7 +276,7 @@ void Simulation::update_parameters(const SimulationConfig& updated) {
   };
   const bool blade_reshaped = blade_shape(updated.blade) != blade_shape(current.blade);
   // Refused before anything changes, so that a refused change leaves the run as it was.
-  contact::adhesion_reach_m(updated);
+  contact::adhesion_reach_m(updated, largest_diameter_m(updated));
   // A change may end the conditions mechanics froze under: they resume, and may freeze again.
   impl_->thaw();
   // Rolling springs are kept only while rolling resistance is on: switched on, it starts afresh.
