@@ -339,6 +339,7 @@ class Resolver {
     check_periodic_lengths(c);
     convert_planes(c);
     convert_blade(c);
+    convert_guards(c);
     convert_insertions(c);
     check_scene_size(c);
     c.gravity_m_per_s2 = to_vector(scene_.gravity_m_per_s2());
@@ -807,6 +808,25 @@ class Resolver {
     return l;
   }
 
+  // A particle listed faster than the speed guard (or spinning with a surface speed |w| r above
+  // it) would fail the run at its first check.
+  static void require_under_speed_guard(const SimulationConfig& c, const ExplicitParticle& p,
+                                        const std::string& path) {
+    const double limit = c.guards.max_speed_m_per_s;
+    const std::string bound = " (guards.max_speed_m_per_s, " + format_number(limit) + " m/s)";
+    const double speed = p.velocity_m_per_s.stableNorm();  // its square may overflow
+    if (!(speed <= limit)) {
+      reject(join(path, "velocity_m_per_s"),
+             "its magnitude must be <= the speed guard" + bound + ", got " + format_number(speed));
+    }
+    const double surface_speed = p.angular_velocity_rad_per_s.stableNorm() * p.radius_m;
+    if (!(surface_speed <= limit)) {
+      reject(join(path, "angular_velocity_rad_per_s"),
+             "its magnitude times radius_m must be <= the speed guard" + bound + ", got " +
+                 format_number(surface_speed) + " m/s");
+    }
+  }
+
   ExplicitInsertion convert_explicit(const SimulationConfig& c, const v1::ExplicitInsertion& in,
                                      const std::string& path) const {
     if (in.particles().empty()) reject(join(path, "particles"), "must list at least one particle");
@@ -825,6 +845,7 @@ class Resolver {
       require_inside(out.position_m, c.domain, join(particle_path, "position_m"));
       out.velocity_m_per_s = to_vector(p.velocity_m_per_s());
       out.angular_velocity_rad_per_s = to_vector(p.angular_velocity_rad_per_s());
+      require_under_speed_guard(c, out, particle_path);
       out.temperature_k = temperature(p.temperature_k(), join(particle_path, "temperature_k"));
       if (population.clumps()) {
         out.shape = p.shape();
@@ -858,6 +879,10 @@ class Resolver {
     c.time_step.max_expected_speed_m_per_s = within(
         t.max_expected_speed_m_per_s(), "time_step.max_expected_speed_m_per_s", kImpactSpeeds);
     c.end_time_s = positive(scene_.end_time_s(), "end_time_s");
+  }
+
+  // Before the insertions: a listed particle starts under the speed guard.
+  void convert_guards(SimulationConfig& c) const {
     const v1::Guards& g = scene_.guards();
     c.guards.max_overlap_ratio =
         within(g.max_overlap_ratio(), "guards.max_overlap_ratio", {0.0, 1.0, false, true});
@@ -870,35 +895,6 @@ class Resolver {
       reject("blade.speed_m_per_s", "must be <= guards.max_speed_m_per_s (" +
                                         format_number(c.guards.max_speed_m_per_s) + "), got " +
                                         format_number(c.blade->speed_m_per_s));
-    }
-    check_explicit_speeds(c);
-  }
-
-  // A particle listed faster than the speed guard (or spinning with a surface speed |w| r above
-  // it) would fail the run at its first check.
-  void check_explicit_speeds(const SimulationConfig& c) const {
-    const double limit = c.guards.max_speed_m_per_s;
-    const std::string bound = " (guards.max_speed_m_per_s, " + format_number(limit) + " m/s)";
-    for (int i = 0; i < scene_.insertions_size(); ++i) {
-      if (!scene_.insertions(i).has_explicit_list()) continue;
-      const v1::ExplicitInsertion& list = scene_.insertions(i).explicit_list();
-      for (int k = 0; k < list.particles_size(); ++k) {
-        const v1::ExplicitParticle& p = list.particles(k);
-        const std::string path =
-            join(indexed("insertions", i), join("explicit_list", indexed("particles", k)));
-        const double speed = to_vector(p.velocity_m_per_s()).norm();
-        if (!(speed <= limit)) {
-          reject(join(path, "velocity_m_per_s"), "its magnitude must be <= the speed guard" +
-                                                     bound + ", got " + format_number(speed));
-        }
-        const double surface_speed =
-            to_vector(p.angular_velocity_rad_per_s()).norm() * p.radius_m();
-        if (!(surface_speed <= limit)) {
-          reject(join(path, "angular_velocity_rad_per_s"),
-                 "its magnitude times radius_m must be <= the speed guard" + bound + ", got " +
-                     format_number(surface_speed) + " m/s");
-        }
-      }
     }
   }
 
