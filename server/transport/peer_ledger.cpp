@@ -143,6 +143,12 @@ void PeerLedger::publish(std::string_view topic, std::size_t bytes, std::size_t 
   }
 }
 
+void PeerLedger::took_subscription(zmq::message_t& frame) {
+  const int fd = source_descriptor(frame);
+  took_message(fd);
+  subscription(fd, frame.to_string_view());
+}
+
 void PeerLedger::subscription(int fd, std::string_view message) {
   const auto it = connections_.find(fd);
   if (it == connections_.end() || message.empty()) return;

@@ -72,8 +72,9 @@ class PeerLedger {
   // dropped unseen. Beside its bytes, ZeroMQ holds a message handle (zmq_msg_t) for each queued
   // frame, and the ledger a record for each message.
   static constexpr std::uint64_t kHeldPerFrameBytes = 64 + 16;
-  // A subscription message (XPUB: "\x01topic" or "\x00topic") from connection `fd`.
-  void subscription(int fd, std::string_view message);
+  // A message an XPUB received (a subscription: "\x01topic" or "\x00topic") taken whole from
+  // its connection.
+  void took_subscription(zmq::message_t& frame);
   // Disconnects every connection with more unfinished bytes than allowed; call often (the
   // owner's poll timeout bounds how far past the limit a fast sender gets). Backlogs are checked
   // as bytes are queued.
@@ -100,6 +101,7 @@ class PeerLedger {
 
   void accepted(int fd);
   void closed(int fd);
+  void subscription(int fd, std::string_view message);
   bool charge(int fd, Connection& connection, std::size_t bytes, std::size_t frames);
   void disconnect(int fd, Connection& connection, const std::string& why);
 

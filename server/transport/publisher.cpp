@@ -54,10 +54,8 @@ void Publisher::take_subscriptions() {
   for (std::vector<zmq::message_t> frames = receive_multipart(stream_); !frames.empty();
        frames = receive_multipart(stream_)) {
     for (zmq::message_t& frame : frames) {
+      subscribers_.took_subscription(frame);
       const std::string_view message = frame.to_string_view();
-      const int connection = source_descriptor(frame);
-      subscribers_.took_message(connection);
-      subscribers_.subscription(connection, message);
       if (message.empty() || !logger_.enabled(LogLevel::kDebug)) continue;
       const bool subscribe = message.front() == '\x01';
       logger_.debug(std::string(subscribe ? "stream subscribe" : "stream unsubscribe") +

@@ -54,12 +54,9 @@ struct Watched {
     return serve_until([&] { return log.str().find(text) != std::string::npos; }, limit, serve);
   }
 
-  // What the publisher makes of the messages an XPUB receives.
+  // As the publisher takes the messages an XPUB receives.
   void take_subscriptions(std::vector<zmq::message_t>& frames) {
-    for (zmq::message_t& frame : frames) {
-      ledger->took_message(source_descriptor(frame));
-      ledger->subscription(source_descriptor(frame), frame.to_string_view());
-    }
+    for (zmq::message_t& frame : frames) ledger->took_subscription(frame);
   }
 
   zmq::socket_t socket;
